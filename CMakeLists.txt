@@ -37,6 +37,8 @@ find_package(yaml-cpp REQUIRED)
 add_subdirectory(src/core)
 add_subdirectory(src/collision)
 add_subdirectory(src/sim)
+add_subdirectory(src/monitoring)
+add_subdirectory(src/tracking)
 
 if(SAFEMANIP_BUILD_TESTS)
   enable_testing()

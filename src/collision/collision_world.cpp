@@ -238,7 +238,7 @@ struct CollisionWorld::Impl {
     const double res = tree.getResolution();
     bounds.lo = (bounds.lo / res).array().round() * res;
     bounds.hi = (bounds.hi / res).array().round() * res;
-    const bool count_unknown = unknown == UnknownSpace::kObstacle;
+    const bool count_unknown = unknown != UnknownSpace::kFreeLessConservative;
     struct Item {
       const octomap::OcTreeNode* node;
       Vector3d center;

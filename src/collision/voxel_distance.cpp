@@ -99,7 +99,7 @@ bool VoxelDistanceField::voxelIsObstacle(int i, int j, int k) const noexcept {
 
 Status VoxelDistanceField::build(const VoxelObstacleModel& model, UnknownSpace unknown) noexcept {
   return buildRange(model, unknown, Eigen::Vector3i::Zero(), model.grid().size,
-                    unknown == UnknownSpace::kObstacle);
+                    unknown != UnknownSpace::kFreeLessConservative);
 }
 
 Status VoxelDistanceField::build(const VoxelObstacleModel& model, UnknownSpace unknown,

@@ -188,7 +188,7 @@ void VoxelObstacleModel::fill(VoxelLabel label) noexcept {
 }
 
 void VoxelObstacleModel::clearRobot() noexcept {
-  for (std::uint8_t& c : cells_) c = static_cast<std::uint8_t>(c & kLabelMask);
+  for (std::uint8_t& c : cells_) c = static_cast<std::uint8_t>(c & ~kRobotFlag);
 }
 
 Status VoxelObstacleModel::setOrigin(const Eigen::Vector3d& origin) noexcept {

@@ -45,6 +45,10 @@ enum class UnknownSpace : std::uint8_t {
   kObstacle,
   /// Less conservative: unknown space is free, only occupied leaves count (FCL's behaviour).
   kFreeLessConservative,
+  /// Unknown space is obstacle except where a VoxelObstacleModel marks it as lying in the robot's
+  /// own sensor shadow (seen by no sensor because the robot itself hides it): the speed
+  /// supervisor's policy. For octrees, which carry no shadow marks, the same as kObstacle.
+  kObstacleOutsideRobotShadow,
 };
 
 /// How an octree enters the world.

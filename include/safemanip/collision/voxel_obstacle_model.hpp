@@ -71,10 +71,12 @@ const char* toString(VoxelLabel label) noexcept;
 
 /// True if a voxel with this label counts as obstacle under `unknown`: occupied and occluded
 /// always, unknown unless the consumer chose UnknownSpace::kFreeLessConservative.
+/// Unknown voxels under kObstacleOutsideRobotShadow count here as obstacle (a bare label carries
+/// no shadow mark; see VoxelObstacleModel::cellIsObstacle).
 constexpr bool isObstacle(VoxelLabel label,
                           UnknownSpace unknown = UnknownSpace::kObstacle) noexcept {
   return label == VoxelLabel::kOccupied || label == VoxelLabel::kOccluded ||
-         (label == VoxelLabel::kUnknown && unknown == UnknownSpace::kObstacle);
+         (label == VoxelLabel::kUnknown && unknown != UnknownSpace::kFreeLessConservative);
 }
 
 /// The labelled voxel grid of one monitoring cycle.
@@ -84,9 +86,13 @@ constexpr bool isObstacle(VoxelLabel label,
 /// VoxelModelPool, after which it does not change. Space outside the grid is unknown.
 class VoxelObstacleModel {
  public:
-  /// Cell encoding of rawCells(): the label in the low two bits, the robot flag in bit 2.
+  /// Cell encoding of rawCells(): the label in the low two bits, the robot flag in bit 2, the
+  /// robot-shadow flag in bit 3.
   static constexpr std::uint8_t kLabelMask = 0x03;
   static constexpr std::uint8_t kRobotFlag = 0x04;
+  /// Set on unknown voxels that some sensor could not see only because the robot (or what it
+  /// carries or is about to grasp) hides them: the paper's R_i outside every F_j and O.
+  static constexpr std::uint8_t kRobotShadowFlag = 0x08;
 
   /// A grid with every voxel unknown and no robot voxel.
   /// @throws InvalidArgumentError (see VoxelGridSpec::validate).
@@ -143,7 +149,16 @@ class VoxelObstacleModel {
                     UnknownSpace unknown = UnknownSpace::kObstacle) const noexcept;
   /// Whether an encoded cell (see rawCells()) counts as obstacle under `unknown`.
   static constexpr bool cellIsObstacle(std::uint8_t cell, UnknownSpace unknown) noexcept {
-    return (cell & kRobotFlag) == 0 && safemanip::isObstacle(decodeLabel(cell), unknown);
+    if ((cell & kRobotFlag) != 0) return false;
+    if (unknown == UnknownSpace::kObstacleOutsideRobotShadow &&
+        decodeLabel(cell) == VoxelLabel::kUnknown && (cell & kRobotShadowFlag) != 0) {
+      return false;
+    }
+    return safemanip::isObstacle(decodeLabel(cell), unknown);
+  }
+  /// True if the voxel is an unknown voxel in the robot's own shadow (false outside the grid).
+  bool inRobotShadow(const Eigen::Vector3i& index) const noexcept {
+    return contains(index) && (cells_[linearIndex(index)] & kRobotShadowFlag) != 0;
   }
   static constexpr VoxelLabel decodeLabel(std::uint8_t cell) noexcept {
     return static_cast<VoxelLabel>(cell & kLabelMask);
@@ -172,7 +187,16 @@ class VoxelObstacleModel {
   /// Flags a voxel as inside (or not inside) the padded robot. @return kInvalidInput outside.
   Status setRobot(const Eigen::Vector3i& index, bool robot = true) noexcept;
   Status setRobot(std::size_t linear, bool robot = true) noexcept;
-  /// Sets every voxel to `label` and clears every robot flag.
+  /// Marks an unknown voxel as lying in the robot's own shadow (see kRobotShadowFlag).
+  /// @return kInvalidInput outside the grid.
+  Status setRobotShadow(std::size_t linear, bool shadow = true) noexcept {
+    if (linear >= cells_.size()) return Status::kInvalidInput;
+    std::uint8_t& c = cells_[linear];
+    c = shadow ? static_cast<std::uint8_t>(c | kRobotShadowFlag)
+               : static_cast<std::uint8_t>(c & ~kRobotShadowFlag);
+    return Status::kSuccess;
+  }
+  /// Sets every voxel to `label` and clears every robot and shadow flag.
   void fill(VoxelLabel label) noexcept;
   /// Clears every robot flag.
   void clearRobot() noexcept;

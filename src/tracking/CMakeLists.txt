@@ -1,0 +1,5 @@
+safemanip_add_module(tracking
+  SOURCES
+    assignment.cpp
+    metrics.cpp
+  MODULES core collision)
