@@ -45,8 +45,11 @@ struct WorkspaceMonitorOptions {
   std::size_t num_buffers = 4;
   std::size_t history_capacity = 512;  ///< Joint-state samples kept
   double history_tolerance = 1e-3;     ///< See JointStateHistory [s]
-  /// Threads for the per-sensor processing (1: the calling thread only).
+  /// Threads for the per-sensor processing (1: the calling thread only), >= 1.
   int threads = 1;
+  /// Distances are exact up to this far from the robot's bounding box [m] (the distance fields
+  /// are built over that box only), > 0.
+  double distance_range = 1.5;
 };
 
 /// Health of one sensor in one snapshot.
@@ -78,13 +81,18 @@ struct MonitorSnapshot {
   Status status = Status::kNoSolution;
 };
 
-/// Distances from the robot to a snapshot.
+/// Distances from the robot to a snapshot, per link with nearest points (base frame of the
+/// snapshot). Both are lower bounds of the true distances (see RobotVoxelDistance) and exact
+/// only within WorkspaceMonitorOptions::distance_range of the robot (beyond it they are at most
+/// that range).
 struct MonitorDistance {
-  /// Per link to the obstacle voxels (occupied and occluded), nearest points in the base frame.
+  /// To the obstacle voxels: occupied and occluded (UnknownSpace::kFreeLessConservative).
   RobotDistanceResult obstacles;
-  /// Smallest distance to unknown space outside the robot's own shadow (the speed supervisor
-  /// bounds how close it may come) [m].
-  double unknown = 0.0;
+  /// To obstacle voxels and unknown space outside the robot's own shadow, the space outside
+  /// the monitored volume included (UnknownSpace::kObstacleOutsideRobotShadow): the speed
+  /// supervisor bounds how close this may come.
+  RobotDistanceResult including_unknown;
+  std::uint64_t sequence = 0;  ///< Of the snapshot the distances are for.
 };
 
 /// Fuses the frames of several sensors into labelled voxel obstacle models.
@@ -130,7 +138,10 @@ class WorkspaceMonitor {
   Status update(MonitorSnapshot& out) noexcept;
 
   /// Distances of the robot at `snapshot`'s configuration (with the attached objects) to it.
-  /// @return kInvalidInput for a snapshot without a model; kSuccess.
+  /// The distance fields are built once per snapshot; later calls for the same snapshot only
+  /// query them. update() and distance() may run concurrently in two threads; neither may run
+  /// concurrently with itself.
+  /// @return kInvalidInput for a snapshot without a model or configuration; kSuccess.
   Status distance(const MonitorSnapshot& snapshot, MonitorDistance& out) noexcept;
 
   /// The class of every ray of each sensor's last fused frame (for pictures and tests).
