@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <utility>
 
 #include "ray_kernels.hpp"
 #include "safemanip/core/error.hpp"
 #include "safemanip/core/random.hpp"
+#include "safemanip/sim/laser_simulator.hpp"
 #include "safemanip/sim/sensor_noise.hpp"
 #include "sensor_checks.hpp"
 
@@ -434,6 +436,42 @@ void toPointCloud(const DepthImage& image, PointCloud& cloud, std::vector<int>* 
       if (pixel_of_point != nullptr) pixel_of_point->push_back(p);
     }
   }
+}
+
+}  // namespace safemanip::sim
+
+namespace safemanip::sim {
+
+std::array<double, 3> rangeErrorBoundPolynomial(const SensorSpec& sensor) {
+  const NoiseSpec& n = sensor.noise;
+  std::array<double, 3> c{n.truncation_k * n.sigma_constant, n.truncation_k * n.sigma_linear,
+                          n.truncation_k * n.sigma_quadratic};
+  const bool laser = sensor.type == SensorType::kLaser;
+  const double range_max = laser ? sensor.laser.range_max : sensor.camera.range_max;
+  std::optional<LaserSimulator> l;
+  std::optional<DepthCameraSimulator> d;
+  if (laser) {
+    l.emplace(sensor);
+  } else {
+    d.emplace(sensor);
+  }
+  // The excess of errorBound over the noise polynomial, per unit of the term it is added to,
+  // maximised over a fine sampling of (0, range_max] (the excess is smooth and monotone).
+  double excess = 0.0;
+  constexpr int kSamples = 2000;
+  for (int i = 1; i <= kSamples; ++i) {
+    const double z = range_max * static_cast<double>(i) / kSamples;
+    const double e = laser ? l->errorBound(z) : d->errorBound(z);
+    const double rest = e - (c[0] + c[1] * z + c[2] * z * z);
+    excess = std::max(excess, laser ? rest : rest / (z * z));
+  }
+  if (laser) {
+    c[0] += 1.01 * excess + 1e-6;
+  } else {
+    c[2] += 1.01 * excess;
+    c[0] += 1e-6;
+  }
+  return c;
 }
 
 }  // namespace safemanip::sim

@@ -4,6 +4,7 @@
 /// noise draw. Device parameters and noise models of the demonstrator's sensors come from
 /// sensorPreset() (scene.hpp).
 
+#include <array>
 #include <cstdint>
 
 #include "safemanip/core/random.hpp"
@@ -38,5 +39,14 @@ inline double boundedNoise(Rng& rng, const NoiseSpec& noise, double z) {
   const double sigma = noise.sigma(z);
   return sigma > 0.0 ? rng.truncatedNormal(sigma, noise.truncation_k) : 0.0;
 }
+
+/// Coefficients {constant [m], linear [1], quadratic [1/m]} of a polynomial c + l z + q z^2 that
+/// bounds the simulated sensor's whole range error (bounded noise, laser range quantization,
+/// Kinect disparity quantization, float rounding: the simulators' errorBound) at every range z in
+/// [0, range_max]: the bound a consumer of the frames (the workspace monitor) configures for the
+/// sensor. The noise part is taken as is; the rest is added to the constant (laser) or the
+/// quadratic term (depth camera) with a 1 % margin.
+/// @throws InvalidArgumentError for an invalid sensor (see the simulators' constructors).
+std::array<double, 3> rangeErrorBoundPolynomial(const SensorSpec& sensor);
 
 }  // namespace safemanip::sim
