@@ -7,3 +7,4 @@
 #include "safemanip/monitoring/joint_state_history.hpp"
 #include "safemanip/monitoring/sensor_sets.hpp"
 #include "safemanip/monitoring/workspace_monitor.hpp"
+#include "safemanip/monitoring/calibration.hpp"
