@@ -46,7 +46,8 @@ void MotAccumulator::checkIds(const std::vector<ObjectId>& ids, const char* what
 void MotAccumulator::addFrame(const std::vector<ObjectId>& truth_ids,
                               const std::vector<Eigen::Vector2d>& truth_positions,
                               const std::vector<ObjectId>& hypothesis_ids,
-                              const std::vector<Eigen::Vector2d>& hypothesis_positions) {
+                              const std::vector<Eigen::Vector2d>& hypothesis_positions,
+                              const std::vector<bool>& ignored_truth) {
   const std::size_t frame = frames_.size();
   SAFEMANIP_CHECK(truth_ids.size() == truth_positions.size(), InvalidArgumentError,
                   "MotAccumulator: frame ", frame, ": ", truth_ids.size(), " truth ids but ",
@@ -74,12 +75,13 @@ void MotAccumulator::addFrame(const std::vector<ObjectId>& truth_ids,
                     .norm();
     }
   }
-  addDistances(truth_ids, hypothesis_ids, std::move(d));
+  addDistances(truth_ids, hypothesis_ids, std::move(d), ignored_truth);
 }
 
 void MotAccumulator::addFrame(const std::vector<ObjectId>& truth_ids,
                               const std::vector<ObjectId>& hypothesis_ids,
-                              const Eigen::MatrixXd& distances) {
+                              const Eigen::MatrixXd& distances,
+                              const std::vector<bool>& ignored_truth) {
   const std::size_t frame = frames_.size();
   SAFEMANIP_CHECK(static_cast<std::size_t>(distances.rows()) == truth_ids.size() &&
                       static_cast<std::size_t>(distances.cols()) == hypothesis_ids.size(),
@@ -95,14 +97,21 @@ void MotAccumulator::addFrame(const std::vector<ObjectId>& truth_ids,
                       " (must be >= 0, or +inf for no match)");
     }
   }
-  addDistances(truth_ids, hypothesis_ids, distances);
+  addDistances(truth_ids, hypothesis_ids, distances, ignored_truth);
 }
 
-void MotAccumulator::addDistances(const std::vector<ObjectId>& truth_ids,
-                                  const std::vector<ObjectId>& hypothesis_ids,
-                                  Eigen::MatrixXd distances) {
+void MotAccumulator::addDistances(std::vector<ObjectId> truth_ids,
+                                  std::vector<ObjectId> hypothesis_ids, Eigen::MatrixXd distances,
+                                  const std::vector<bool>& ignored_truth) {
   checkIds(truth_ids, "truth");
   checkIds(hypothesis_ids, "hypothesis");
+  SAFEMANIP_CHECK(ignored_truth.empty() || ignored_truth.size() == truth_ids.size(),
+                  InvalidArgumentError, "MotAccumulator: frame ", frames_.size(), ": ",
+                  ignored_truth.size(), " ignored-truth flags for ", truth_ids.size(),
+                  " truth ids");
+  if (std::find(ignored_truth.begin(), ignored_truth.end(), true) != ignored_truth.end()) {
+    removeIgnored(truth_ids, hypothesis_ids, distances, ignored_truth);
+  }
 
   Frame f;
   f.truth.reserve(truth_ids.size());
@@ -192,6 +201,50 @@ void MotAccumulator::addDistances(const std::vector<ObjectId>& truth_ids,
   truth_points_ += nt;
   hypothesis_points_ += nh;
   frames_.push_back(std::move(f));
+}
+
+void MotAccumulator::removeIgnored(std::vector<ObjectId>& truth_ids,
+                                   std::vector<ObjectId>& hypothesis_ids,
+                                   Eigen::MatrixXd& distances,
+                                   const std::vector<bool>& ignored_truth) const {
+  // Match all truths with all hypotheses, then drop the hypotheses on ignored truths and the
+  // ignored truths.
+  Eigen::MatrixXd cost = distances;
+  for (Eigen::Index i = 0; i < cost.rows(); ++i) {
+    for (Eigen::Index j = 0; j < cost.cols(); ++j) {
+      if (!allowed(cost(i, j))) cost(i, j) = kNoMatch;
+    }
+  }
+  AssignmentSolver solver;
+  const Status status = solver.solve(cost);
+  SAFEMANIP_CHECK(status == Status::kSuccess, InvalidArgumentError, "MotAccumulator: frame ",
+                  frames_.size(), ": assignment failed (", toString(status), ")");
+  std::vector<Eigen::Index> keep_rows;
+  std::vector<Eigen::Index> keep_cols;
+  for (std::size_t i = 0; i < truth_ids.size(); ++i) {
+    if (!ignored_truth[i]) keep_rows.push_back(static_cast<Eigen::Index>(i));
+  }
+  for (std::size_t j = 0; j < hypothesis_ids.size(); ++j) {
+    const int i = solver.rowOf(static_cast<int>(j));
+    if (i == AssignmentSolver::kUnmatched || !ignored_truth[static_cast<std::size_t>(i)]) {
+      keep_cols.push_back(static_cast<Eigen::Index>(j));
+    }
+  }
+  std::vector<ObjectId> t;
+  std::vector<ObjectId> h;
+  Eigen::MatrixXd d(static_cast<Eigen::Index>(keep_rows.size()),
+                    static_cast<Eigen::Index>(keep_cols.size()));
+  for (std::size_t a = 0; a < keep_rows.size(); ++a) {
+    t.push_back(truth_ids[static_cast<std::size_t>(keep_rows[a])]);
+    for (std::size_t b = 0; b < keep_cols.size(); ++b) {
+      d(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) =
+          distances(keep_rows[a], keep_cols[b]);
+    }
+  }
+  for (const Eigen::Index j : keep_cols) h.push_back(hypothesis_ids[static_cast<std::size_t>(j)]);
+  truth_ids = std::move(t);
+  hypothesis_ids = std::move(h);
+  distances = std::move(d);
 }
 
 MotMetrics MotAccumulator::compute() const {

@@ -254,6 +254,29 @@ TEST(MotMetrics, EmptyFramesAndUndefinedRatios) {
   EXPECT_EQ(m.mostly_lost, 1);
 }
 
+TEST(MotMetrics, IgnoredTruths) {
+  MotAccumulator acc;
+  // Truth 2 is ignored: hypothesis 2 on it is neither a hit nor a false positive; hypothesis 3
+  // on nothing is a false positive.
+  acc.addFrame({1, 2}, Points{V2(0, 0), V2(3, 0)}, {1, 2, 3},
+               Points{V2(0.1, 0), V2(3.1, 0), V2(6, 0)}, {false, true});
+  // One hypothesis between truth 1 and ignored truth 2 (0.2 m apart), nearer to truth 1: the
+  // joint matching gives it to truth 1, which is a hit.
+  acc.addFrame({1, 2}, Points{V2(0, 0), V2(0.2, 0)}, {1}, Points{V2(0.05, 0)}, {false, true});
+  // Nearer to the ignored truth: removed, truth 1 is missed, no false positive.
+  acc.addFrame({1, 2}, Points{V2(0, 0), V2(0.2, 0)}, {1}, Points{V2(0.15, 0)}, {false, true});
+  const MotMetrics m = acc.compute();
+  EXPECT_EQ(m.truth_points, 3);
+  EXPECT_EQ(m.truth_ids, 1);
+  EXPECT_EQ(m.hypothesis_points, 3);  // 1 and 3 of frame 0, 1 of frame 1
+  EXPECT_EQ(m.matches, 2);
+  EXPECT_EQ(m.false_positives, 1);
+  EXPECT_EQ(m.false_negatives, 1);
+  EXPECT_NEAR(m.motp, (0.1 + 0.05) / 2.0, 1e-12);
+  EXPECT_THROW_WITH(acc.addFrame({1}, Points{V2(0, 0)}, {}, Points{}, {false, true}),
+                    InvalidArgumentError, "frame 3", "2 ignored-truth flags for 1 truth ids");
+}
+
 TEST(MotMetrics, RejectsBadInput) {
   EXPECT_THROW_WITH(MotAccumulator(MotOptions{0.0}), InvalidArgumentError, "match_threshold",
                     "0");

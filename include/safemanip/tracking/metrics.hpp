@@ -15,6 +15,12 @@
 /// the reference implementations, is taken and stated):
 /// - A truth-hypothesis pair is *allowed* if its distance is finite and below the match
 ///   threshold (d < threshold). The same pairs count for CLEAR MOT and IDF1.
+/// - Ignored truths (optional, per frame: objects the tracker may but need not report, e.g.
+///   people no sensor sees, or static scene objects whose tracks should count neither as hits
+///   nor as false positives) are handled as TrackEval's MOTChallenge preprocessing handles
+///   distractors: all truths of the frame are matched to its hypotheses (allowed pairs, most
+///   matches, then least distance); the hypotheses matched to an ignored truth and the ignored
+///   truths are then removed from the frame before any metric sees it.
 /// - CLEAR MOT, per frame: first keep every current correspondence (truth t, hypothesis h)
 ///   whose pair is still allowed; (t, h) is current if h is the hypothesis that t was last
 ///   matched to (in any earlier frame) and t the truth that h was last matched to. Then match
@@ -130,19 +136,25 @@ class MotAccumulator {
 
   /// Adds one frame of ground-plane points (world x-y [m]): truth i has id truth_ids[i] at
   /// truth_positions[i], hypothesis j has id hypothesis_ids[j] at hypothesis_positions[j].
+  /// `ignored_truth` is empty (every truth counts) or has one flag per truth (true: ignored,
+  /// see the file comment).
   /// @throws InvalidArgumentError (naming the frame index and the value) for ids and positions
-  /// of different counts, duplicate ids within the frame, or non-finite positions.
+  /// of different counts, duplicate ids within the frame, non-finite positions, or an
+  /// `ignored_truth` of the wrong size.
   void addFrame(const std::vector<ObjectId>& truth_ids,
                 const std::vector<Eigen::Vector2d>& truth_positions,
                 const std::vector<ObjectId>& hypothesis_ids,
-                const std::vector<Eigen::Vector2d>& hypothesis_positions);
+                const std::vector<Eigen::Vector2d>& hypothesis_positions,
+                const std::vector<bool>& ignored_truth = {});
 
   /// Adds one frame given by its distances [m]: distances(i, j) between truth i and hypothesis
   /// j, kNoMatch (+inf) for a pair that cannot match. The match threshold still applies.
+  /// `ignored_truth` as for the other overload.
   /// @throws InvalidArgumentError (naming the frame index and the value) for a matrix that is
-  /// not truth_ids.size() x hypothesis_ids.size(), duplicate ids, or NaN or negative distances.
+  /// not truth_ids.size() x hypothesis_ids.size(), duplicate ids, NaN or negative distances, or
+  /// an `ignored_truth` of the wrong size.
   void addFrame(const std::vector<ObjectId>& truth_ids, const std::vector<ObjectId>& hypothesis_ids,
-                const Eigen::MatrixXd& distances);
+                const Eigen::MatrixXd& distances, const std::vector<bool>& ignored_truth = {});
 
   /// Frames added so far.
   int frameCount() const noexcept { return static_cast<int>(frames_.size()); }
@@ -166,8 +178,10 @@ class MotAccumulator {
   };
 
   void checkIds(const std::vector<ObjectId>& ids, const char* what) const;
-  void addDistances(const std::vector<ObjectId>& truth_ids,
-                    const std::vector<ObjectId>& hypothesis_ids, Eigen::MatrixXd distances);
+  void addDistances(std::vector<ObjectId> truth_ids, std::vector<ObjectId> hypothesis_ids,
+                    Eigen::MatrixXd distances, const std::vector<bool>& ignored_truth);
+  void removeIgnored(std::vector<ObjectId>& truth_ids, std::vector<ObjectId>& hypothesis_ids,
+                     Eigen::MatrixXd& distances, const std::vector<bool>& ignored_truth) const;
   bool allowed(double d) const noexcept { return d < options_.match_threshold; }
   void computeIdentity(MotMetrics& m) const;
   void computeHota(MotMetrics& m) const;
