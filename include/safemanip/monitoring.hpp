@@ -8,3 +8,4 @@
 #include "safemanip/monitoring/sensor_sets.hpp"
 #include "safemanip/monitoring/workspace_monitor.hpp"
 #include "safemanip/monitoring/calibration.hpp"
+#include "safemanip/monitoring/coverage.hpp"
