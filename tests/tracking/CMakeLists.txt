@@ -4,6 +4,7 @@ if(NOT TARGET safemanip::tracking)
 endif()
 safemanip_add_test(test_tracking
   SOURCES
+    allocation_counter.cpp
     test_assignment.cpp
     test_metrics.cpp
   LIBS safemanip::tracking)

@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "common/test_helpers.hpp"
 #include "safemanip/core/error.hpp"
 #include "safemanip/core/random.hpp"
@@ -274,6 +275,37 @@ TEST(Assignment, ReservedBuffersAreReused) {
     EXPECT_EQ(s.rowToCol().data(), rows_data);
     EXPECT_EQ(s.colToRow().data(), cols_data);
   }
+}
+
+TEST(Assignment, NoAllocationAfterWarmUp) {
+  Rng rng(11);
+  const Eigen::MatrixXd big = Eigen::MatrixXd::NullaryExpr(
+      30, 40, [&rng]() { return rng.uniform01() < 0.3 ? kInf : rng.uniform(0.0, 5.0); });
+  const Eigen::MatrixXd tall = big.transpose();
+  const Eigen::MatrixXd small = big.topLeftCorner(10, 10);
+  AssignmentOptions gated;
+  gated.gate = 2.0;
+  AssignmentOptions unmatched;
+  unmatched.mode = AssignmentMode::kMinCostWithUnmatchedCost;
+  unmatched.unmatched_cost = 1.0;
+
+  AssignmentSolver warmed;
+  ASSERT_EQ(warmed.solve(big), Status::kSuccess);  // warm-up: sizes the buffers for both shapes
+  ASSERT_EQ(warmed.solve(tall), Status::kSuccess);
+  AssignmentSolver reserved(40, 40);
+  const long before = test::allocationCount();
+  for (AssignmentSolver* s : {&warmed, &reserved}) {
+    EXPECT_EQ(s->solve(big), Status::kSuccess);
+    EXPECT_EQ(s->solve(tall, gated), Status::kSuccess);
+    EXPECT_EQ(s->solve(small, unmatched), Status::kSuccess);
+    EXPECT_EQ(s->solve(big.data(), 30, 40, unmatched), Status::kSuccess);
+  }
+  const long after = test::allocationCount();
+  void* probe = ::operator new(sizeof(int));  // the counter itself works (a call, not elidable)
+  const long after_probe = test::allocationCount();
+  ::operator delete(probe);
+  EXPECT_EQ(after - before, 0) << "solve() allocated after warm-up";
+  EXPECT_EQ(after_probe, after + 1);
 }
 
 TEST(Assignment, Timing50x50) {
