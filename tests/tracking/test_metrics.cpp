@@ -4,12 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "common/test_helpers.hpp"
 #include "safemanip/core/error.hpp"
+#include "safemanip/core/random.hpp"
 #include "safemanip/tracking/metrics.hpp"
 
 namespace safemanip {
@@ -275,6 +278,79 @@ TEST(MotMetrics, IgnoredTruths) {
   EXPECT_NEAR(m.motp, (0.1 + 0.05) / 2.0, 1e-12);
   EXPECT_THROW_WITH(acc.addFrame({1}, Points{V2(0, 0)}, {}, Points{}, {false, true}),
                     InvalidArgumentError, "frame 3", "2 ignored-truth flags for 1 truth ids");
+}
+
+/// Largest sum over one-to-one truth -> hypothesis assignments of co(t, h), by enumeration.
+double bruteForceIdtp(const Eigen::MatrixXd& co) {
+  std::vector<char> used(static_cast<std::size_t>(co.cols()), 0);
+  std::function<double(Eigen::Index)> best = [&](Eigen::Index t) -> double {
+    if (t == co.rows()) return 0.0;
+    double b = best(t + 1);  // truth t unassigned
+    for (Eigen::Index h = 0; h < co.cols(); ++h) {
+      if (used[static_cast<std::size_t>(h)]) continue;
+      used[static_cast<std::size_t>(h)] = 1;
+      b = std::max(b, co(t, h) + best(t + 1));
+      used[static_cast<std::size_t>(h)] = 0;
+    }
+    return b;
+  };
+  return best(0);
+}
+
+TEST(MotMetrics, RandomSequencesInvariantsAndBruteForceIdf1) {
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    Rng rng(seed);
+    const int nt = 1 + static_cast<int>(rng.index(4));
+    const int nh = 1 + static_cast<int>(rng.index(5));
+    MotAccumulator acc;
+    MotAccumulator shuffled;  // same frames with the truths and hypotheses in reverse order
+    // co(t, h - 100): frames in which truth t and hypothesis h are within 0.5 m.
+    Eigen::MatrixXd co = Eigen::MatrixXd::Zero(nt, nh);
+    for (int k = 0; k < 12; ++k) {
+      Ids tid;
+      Ids hid;
+      Points tp;
+      Points hp;
+      for (int t = 0; t < nt; ++t) {
+        if (rng.uniform01() < 0.2) continue;  // absent in this frame
+        tid.push_back(t);
+        tp.push_back(V2(rng.uniform(0.0, 1.5), rng.uniform(0.0, 1.5)));
+      }
+      for (int h = 0; h < nh; ++h) {
+        if (rng.uniform01() < 0.3) continue;
+        hid.push_back(100 + h);
+        hp.push_back(V2(rng.uniform(0.0, 1.5), rng.uniform(0.0, 1.5)));
+      }
+      for (std::size_t i = 0; i < tid.size(); ++i) {
+        for (std::size_t j = 0; j < hid.size(); ++j) {
+          if ((tp[i] - hp[j]).norm() < 0.5) co(tid[i], hid[j] - 100) += 1.0;
+        }
+      }
+      acc.addFrame(tid, tp, hid, hp);
+      std::reverse(tid.begin(), tid.end());
+      std::reverse(tp.begin(), tp.end());
+      std::reverse(hid.begin(), hid.end());
+      std::reverse(hp.begin(), hp.end());
+      shuffled.addFrame(tid, tp, hid, hp);
+    }
+    const MotMetrics m = acc.compute();
+    const MotMetrics r = shuffled.compute();
+    EXPECT_EQ(m.matches + m.false_negatives, m.truth_points) << "seed " << seed;
+    EXPECT_EQ(m.matches + m.false_positives, m.hypothesis_points) << "seed " << seed;
+    EXPECT_EQ(m.mostly_tracked + m.partly_tracked + m.mostly_lost, m.truth_ids) << "seed " << seed;
+    EXPECT_LE(m.id_switches, m.matches) << "seed " << seed;
+    if (m.matches > 0) EXPECT_LT(m.motp, 0.5) << "seed " << seed;
+    EXPECT_DOUBLE_EQ(static_cast<double>(m.idtp), bruteForceIdtp(co)) << "seed " << seed;
+    EXPECT_GE(m.hota, 0.0) << "seed " << seed;
+    EXPECT_LE(m.hota, 1.0) << "seed " << seed;
+    // Order of the objects within a frame does not matter (no exact ties with random positions).
+    EXPECT_EQ(m.matches, r.matches) << "seed " << seed;
+    EXPECT_EQ(m.id_switches, r.id_switches) << "seed " << seed;
+    EXPECT_EQ(m.fragmentations, r.fragmentations) << "seed " << seed;
+    EXPECT_EQ(m.idtp, r.idtp) << "seed " << seed;
+    EXPECT_NEAR(m.hota, r.hota, 1e-12) << "seed " << seed;
+    EXPECT_NEAR(m.motp, r.motp, 1e-12) << "seed " << seed;
+  }
 }
 
 TEST(MotMetrics, RejectsBadInput) {
