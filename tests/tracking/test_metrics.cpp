@@ -339,7 +339,9 @@ TEST(MotMetrics, RandomSequencesInvariantsAndBruteForceIdf1) {
     EXPECT_EQ(m.matches + m.false_positives, m.hypothesis_points) << "seed " << seed;
     EXPECT_EQ(m.mostly_tracked + m.partly_tracked + m.mostly_lost, m.truth_ids) << "seed " << seed;
     EXPECT_LE(m.id_switches, m.matches) << "seed " << seed;
-    if (m.matches > 0) EXPECT_LT(m.motp, 0.5) << "seed " << seed;
+    if (m.matches > 0) {
+      EXPECT_LT(m.motp, 0.5) << "seed " << seed;
+    }
     EXPECT_DOUBLE_EQ(static_cast<double>(m.idtp), bruteForceIdtp(co)) << "seed " << seed;
     EXPECT_GE(m.hota, 0.0) << "seed " << seed;
     EXPECT_LE(m.hota, 1.0) << "seed " << seed;
