@@ -56,8 +56,9 @@ Status AssignmentSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& cost,
       cost.cols() > std::numeric_limits<int>::max()) {
     return Status::kInvalidInput;
   }
-  return solveImpl(static_cast<int>(cost.rows()), static_cast<int>(cost.cols()),
-                   [&cost](int i, int j) { return cost(i, j); }, options);
+  return solveImpl(
+      static_cast<int>(cost.rows()), static_cast<int>(cost.cols()),
+      [&cost](int i, int j) { return cost(i, j); }, options);
 }
 
 Status AssignmentSolver::solve(const double* cost, int rows, int cols,
@@ -92,8 +93,7 @@ Status AssignmentSolver::solveImpl(int rows, int cols, const At& at,
   // sum(matched (c - 2u)) + u * (rows + cols), so pairs with c < 2u cost (0, c - 2u) and all
   // others (0, 0), i.e. "unmatched"; every partial matching extends to a full one with zeros.
   const double two_u = 2.0 * options.unmatched_cost;
-  const bool lexicographic =
-      options.mode == AssignmentMode::kMaxMatchesMinCost || !(two_u < kInf);
+  const bool lexicographic = options.mode == AssignmentMode::kMaxMatchesMinCost || !(two_u < kInf);
   const auto allowed = [&options](double c) { return c < kInf && c <= options.gate; };
   const auto counts = [&](double c) {  // is the pair a match when the kernel uses it?
     return allowed(c) && (lexicographic || c < two_u);

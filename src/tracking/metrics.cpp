@@ -25,7 +25,8 @@ MotAccumulator::MotAccumulator(const MotOptions& options) : options_(options) {
                   "MotOptions::match_threshold must be > 0 (may be +inf), got ",
                   options.match_threshold);
   SAFEMANIP_CHECK(options.hota_max_distance > 0.0 && std::isfinite(options.hota_max_distance),
-                  InvalidArgumentError, "MotOptions::hota_max_distance must be finite and > 0, got ",
+                  InvalidArgumentError,
+                  "MotOptions::hota_max_distance must be finite and > 0, got ",
                   options.hota_max_distance);
   SAFEMANIP_CHECK(options.mostly_lost_ratio >= 0.0 &&
                       options.mostly_lost_ratio <= options.mostly_tracked_ratio &&
@@ -262,9 +263,8 @@ MotMetrics MotAccumulator::compute() const {
   m.id_switches = id_switches_;
   m.fragmentations = fragmentations_;
   for (const TruthState& s : truth_state_) {
-    const double r = s.frames_present > 0
-                         ? static_cast<double>(s.frames_matched) / s.frames_present
-                         : 0.0;
+    const double r =
+        s.frames_present > 0 ? static_cast<double>(s.frames_matched) / s.frames_present : 0.0;
     if (r >= options_.mostly_tracked_ratio) {
       ++m.mostly_tracked;
     } else if (r < options_.mostly_lost_ratio) {
@@ -511,11 +511,11 @@ std::string summaryLine(const MotMetrics& m) {
                 "FP %lld FN %lld IDSW %lld Frag %lld MT %d PT %d ML %d GT %lld matches %lld "
                 "frames %d",
                 m.mota, m.motp, m.idf1, m.hota, m.deta, m.assa, m.loca,
-                static_cast<long long>(m.false_positives), static_cast<long long>(m.false_negatives),
-                static_cast<long long>(m.id_switches), static_cast<long long>(m.fragmentations),
-                m.mostly_tracked, m.partly_tracked, m.mostly_lost,
-                static_cast<long long>(m.truth_points), static_cast<long long>(m.matches),
-                m.frames);
+                static_cast<long long>(m.false_positives),
+                static_cast<long long>(m.false_negatives), static_cast<long long>(m.id_switches),
+                static_cast<long long>(m.fragmentations), m.mostly_tracked, m.partly_tracked,
+                m.mostly_lost, static_cast<long long>(m.truth_points),
+                static_cast<long long>(m.matches), m.frames);
   return buffer;
 }
 

@@ -59,7 +59,7 @@ TEST(Assignment, ForbiddenPairsAndGate) {
   // column 1. Maximum matching: row0->0, row2->1 (2 matches, cost 1 + 7 = 8), even though
   // row2->0 alone is cheaper (0.5).
   Eigen::Matrix3d c;
-  c << 1, kInf, kInf,  //
+  c << 1, kInf, kInf,    //
       kInf, kInf, kInf,  //
       0.5, 7, kInf;
   AssignmentSolver s;
@@ -200,8 +200,7 @@ TEST(Assignment, MatchesBruteForceOnRandomMatrices) {
     bu.run(0, 0, 0.0);
     ASSERT_EQ(s.solve(c, ou), Status::kSuccess) << "seed " << seed;
     expectConsistent(s, c, ou, seed);
-    const double total =
-        s.matchedCost() + ou.unmatched_cost * (rows + cols - 2 * s.matchCount());
+    const double total = s.matchedCost() + ou.unmatched_cost * (rows + cols - 2 * s.matchCount());
     EXPECT_NEAR(total, bu.best_total, 1e-9) << "seed " << seed;
 
     // Row-major array interface gives the same optimum.

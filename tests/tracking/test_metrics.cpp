@@ -153,8 +153,7 @@ TEST(MotMetrics, IdSwapHalfway) {
   // matched in 2 frames and each id has 4 points: association IoU 2 / (4 + 4 - 2) = 1/3 for
   // all 8 TPs -> AssA 1/3, DetA 1, HOTA sqrt(1/3). CLEAR MOT: two switches -> MOTA 1 - 2/8.
   // IDF1: the best global assignment explains 2 of 4 points per id -> 2*4 / (2*4 + 4 + 4).
-  const MotMetrics m =
-      twoWalkers(4, [](int k, int t) { return ObjectId{k < 2 ? t + 1 : 2 - t}; });
+  const MotMetrics m = twoWalkers(4, [](int k, int t) { return ObjectId{k < 2 ? t + 1 : 2 - t}; });
   EXPECT_NEAR(m.deta, 1.0, 1e-12);
   EXPECT_NEAR(m.assa, 1.0 / 3.0, 1e-12);
   EXPECT_NEAR(m.hota, std::sqrt(1.0 / 3.0), 1e-12);
@@ -168,9 +167,8 @@ TEST(MotMetrics, NewIdHalfway) {
   // Truth 10 is tracked by hypothesis 1 in frames 0-1 and by a new hypothesis 3 in frames 2-3;
   // truth 20 by hypothesis 2 throughout. AssA: pairs (10,1) and (10,3) have IoU 2/(4+2-2) =
   // 1/2 (2 TPs each), (20,2) 4/(4+4-4) = 1 (4 TPs) -> (2*0.5 + 2*0.5 + 4) / 8 = 0.75.
-  const MotMetrics m = twoWalkers(4, [](int k, int t) {
-    return ObjectId{t == 1 ? 2 : (k < 2 ? 1 : 3)};
-  });
+  const MotMetrics m =
+      twoWalkers(4, [](int k, int t) { return ObjectId{t == 1 ? 2 : (k < 2 ? 1 : 3)}; });
   EXPECT_NEAR(m.assa, 0.75, 1e-12);
   EXPECT_NEAR(m.hota, std::sqrt(0.75), 1e-12);
   EXPECT_EQ(m.id_switches, 1);
@@ -356,8 +354,7 @@ TEST(MotMetrics, RandomSequencesInvariantsAndBruteForceIdf1) {
 }
 
 TEST(MotMetrics, RejectsBadInput) {
-  EXPECT_THROW_WITH(MotAccumulator(MotOptions{0.0}), InvalidArgumentError, "match_threshold",
-                    "0");
+  EXPECT_THROW_WITH(MotAccumulator(MotOptions{0.0}), InvalidArgumentError, "match_threshold", "0");
   MotOptions bad_dmax;
   bad_dmax.hota_max_distance = kNoMatch;
   EXPECT_THROW_WITH(MotAccumulator{bad_dmax}, InvalidArgumentError, "hota_max_distance", "inf");
@@ -401,8 +398,7 @@ TEST(MotMetrics, JsonAndSummary) {
   EXPECT_EQ(json.substr(json.size() - 2), "}\n");
   const std::string line = summaryLine(m);
   EXPECT_NE(line.find("MOTA 0.500 MOTP 0.340 m IDF1 0.833"), std::string::npos) << line;
-  EXPECT_NE(line.find("FP 1 FN 1 IDSW 1 Frag 1 MT 1 PT 1 ML 0 GT 6 matches 5"),
-            std::string::npos)
+  EXPECT_NE(line.find("FP 1 FN 1 IDSW 1 Frag 1 MT 1 PT 1 ML 0 GT 6 matches 5"), std::string::npos)
       << line;
 }
 

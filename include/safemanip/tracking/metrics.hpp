@@ -90,8 +90,8 @@ struct MotMetrics {
 
   // Counts.
   int frames = 0;
-  int truth_ids = 0;       ///< Distinct truth objects.
-  int hypothesis_ids = 0;  ///< Distinct hypotheses (tracks).
+  int truth_ids = 0;                   ///< Distinct truth objects.
+  int hypothesis_ids = 0;              ///< Distinct hypotheses (tracks).
   std::int64_t truth_points = 0;       ///< GT: truth objects summed over frames.
   std::int64_t hypothesis_points = 0;  ///< Hypotheses summed over frames.
 
@@ -173,8 +173,8 @@ class MotAccumulator {
     int last_match = -1;  ///< Dense hypothesis index last matched, -1 if never.
     int frames_present = 0;
     int frames_matched = 0;
-    bool was_tracked = false;    ///< Matched in some earlier frame.
-    bool missed_since = false;   ///< Missed after having been tracked.
+    bool was_tracked = false;   ///< Matched in some earlier frame.
+    bool missed_since = false;  ///< Missed after having been tracked.
   };
 
   void checkIds(const std::vector<ObjectId>& ids, const char* what) const;
