@@ -1,5 +1,8 @@
 safemanip_add_module(tracking
   SOURCES
     assignment.cpp
+    kalman.cpp
     metrics.cpp
+    obstacle_grid.cpp
+    tracker.cpp
   MODULES core collision)

@@ -1,0 +1,678 @@
+#include "safemanip/tracking/tracker.hpp"
+
+#include <algorithm>
+#include <bitset>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "safemanip/collision/point_classifier.hpp"
+#include "safemanip/core/error.hpp"
+#include "safemanip/tracking/assignment.hpp"
+
+namespace safemanip {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double largestEigenvalue(const Eigen::Matrix2d& P) noexcept {
+  const double a = P(0, 0), b = 0.5 * (P(0, 1) + P(1, 0)), d = P(1, 1);
+  const double h = 0.5 * (a - d);
+  return 0.5 * (a + d) + std::sqrt(h * h + b * b);
+}
+
+int popcount(std::uint32_t v) noexcept { return static_cast<int>(std::bitset<32>(v).count()); }
+
+/// Exponential smoothing that starts at the first measurement.
+template <typename T>
+T smooth(T old_value, double value, double alpha) noexcept {
+  if (!std::isfinite(static_cast<double>(old_value))) return static_cast<T>(value);
+  return static_cast<T>((1.0 - alpha) * static_cast<double>(old_value) + alpha * value);
+}
+
+void checkOption(bool ok, const char* name, double value) {
+  SAFEMANIP_CHECK(ok, InvalidArgumentError, "TrackerOptions::", name, " is invalid: ", value);
+}
+
+}  // namespace
+
+struct Tracker::Impl {
+  TrackerOptions opt;
+  std::vector<TrackingSensor> sensors;
+  std::vector<double> sigma;  ///< Per sensor [m]
+  std::shared_ptr<const RobotModel> model;
+  std::unique_ptr<RobotPointClassifier> classifier;
+  ObstacleGrid grid;
+  ConstantVelocityKalman kf;
+  AssignmentSolver solver;
+
+  std::vector<Track> tracks;
+  std::vector<Hypothesis> hyps;
+  std::vector<double> last_stamp;  ///< Per sensor, NaN before the first frame
+  double newest = -kInf;
+  std::uint64_t next_id = 1;
+  TrackerStats stats;
+  double gate_chi2 = 0.0;
+  double moving_chi2 = 0.0;
+
+  // Per-frame scratch (sized at construction).
+  std::vector<CvState> pred;
+  std::vector<char> eligible;
+  std::vector<int> track_hyp;  ///< Hypothesis assigned to each track, -1
+  std::vector<int> hyp_track;  ///< Track assigned to each hypothesis, -1
+  std::vector<char> hyp_shared;
+  std::vector<char> hyp_consumed;
+  std::vector<char> updated;
+  std::vector<int> rows;
+  std::vector<double> cost;
+
+  Impl(std::vector<TrackingSensor> s, const TrackerOptions& o, std::vector<ObstacleGridSensor> gs,
+       std::shared_ptr<const RobotModel> m)
+      : opt(o), sensors(std::move(s)), model(std::move(m)), grid(o.grid, std::move(gs)),
+        kf(o.acceleration_noise) {}
+
+  double featureCost(const Track& t, const Hypothesis& h) const noexcept {
+    if (!opt.use_features) return 0.0;
+    double c = 0.0;
+    for (int s = 0; s < static_cast<int>(sensors.size()); ++s) {
+      if (!h.features.measured(s) || !t.features.measured(s)) continue;
+      const double a = h.features.density[static_cast<std::size_t>(s)];
+      const double b = t.features.density[static_cast<std::size_t>(s)];
+      const double m = std::max(a, b);
+      if (m > 0.0) c += std::min(opt.feature_cost_cap, opt.density_weight * std::abs(a - b) / m);
+    }
+    if (std::isfinite(h.height) && std::isfinite(t.height)) {
+      c += std::min(opt.feature_cost_cap, opt.height_weight * std::abs(h.height - t.height));
+    }
+    return c;
+  }
+
+  Eigen::Matrix2d noise(const Hypothesis& h) const noexcept {
+    const double s = sigma[static_cast<std::size_t>(h.sensor)];
+    return Eigen::Matrix2d::Identity() * (s * s);
+  }
+
+  Eigen::Matrix2d sharedNoise(const Hypothesis& h) const noexcept {
+    const double e = opt.merge_sigma_fraction * h.radius;
+    return noise(h) + Eigen::Matrix2d::Identity() * (e * e);
+  }
+
+  /// Gated association cost of track i with hypothesis j, +inf outside the gates.
+  double pairCost(std::size_t i, const Hypothesis& h, const Eigen::Matrix2d& R) const noexcept {
+    CvInnovation inn;
+    if (ConstantVelocityKalman::innovation(pred[i], h.centroid, R, inn) != Status::kSuccess) {
+      return kInf;
+    }
+    const double d = inn.y.norm();
+    if (!(inn.mahalanobis2 <= gate_chi2) || !(d <= opt.gate_distance)) return kInf;
+    return d + featureCost(tracks[i], h);
+  }
+
+  /// Optimal assignment of the tracks in `rows` to the unassigned hypotheses.
+  void assign() noexcept {
+    const int nr = static_cast<int>(rows.size());
+    const int nc = static_cast<int>(hyps.size());
+    if (nr == 0 || nc == 0) return;
+    for (int r = 0; r < nr; ++r) {
+      const auto i = static_cast<std::size_t>(rows[static_cast<std::size_t>(r)]);
+      for (int j = 0; j < nc; ++j) {
+        const Hypothesis& h = hyps[static_cast<std::size_t>(j)];
+        cost[static_cast<std::size_t>(r * nc + j)] =
+            hyp_track[static_cast<std::size_t>(j)] >= 0 ? kInf : pairCost(i, h, noise(h));
+      }
+    }
+    AssignmentOptions ao;
+    if (std::isinf(opt.unmatched_cost)) {
+      ao.mode = AssignmentMode::kMaxMatchesMinCost;
+    } else {
+      ao.mode = AssignmentMode::kMinCostWithUnmatchedCost;
+      ao.unmatched_cost = opt.unmatched_cost;
+    }
+    if (solver.solve(cost.data(), nr, nc, ao) != Status::kSuccess) return;
+    for (int r = 0; r < nr; ++r) {
+      const int j = solver.colOf(r);
+      if (j < 0) continue;
+      if (!std::isfinite(cost[static_cast<std::size_t>(r * nc + j)])) continue;
+      const int i = rows[static_cast<std::size_t>(r)];
+      track_hyp[static_cast<std::size_t>(i)] = j;
+      hyp_track[static_cast<std::size_t>(j)] = i;
+    }
+  }
+
+  /// Merges fragment f into hypothesis g (point-weighted).
+  static void absorb(Hypothesis& g, const Hypothesis& f) noexcept {
+    const double wg = g.points, wf = f.points, w = wg + wf;
+    const Eigen::Vector2d c = (wg * g.centroid + wf * f.centroid) / w;
+    g.raw_centroid = (wg * g.raw_centroid + wf * f.raw_centroid) / w;
+    g.radius = std::max((g.centroid - c).norm() + g.radius, (f.centroid - c).norm() + f.radius);
+    g.centroid = c;
+    g.min_corner = g.min_corner.cwiseMin(f.min_corner);
+    g.max_corner = g.max_corner.cwiseMax(f.max_corner);
+    for (std::size_t s = 0; s < static_cast<std::size_t>(kMaxTrackingSensors); ++s) {
+      const float a = g.features.density[s], b = f.features.density[s];
+      if (!std::isfinite(a)) {
+        g.features.density[s] = b;
+      } else if (std::isfinite(b)) {
+        g.features.density[s] =
+            static_cast<float>((a * g.cells + b * f.cells) / static_cast<double>(g.cells + f.cells));
+      }
+    }
+    if (std::isfinite(f.height) && !(g.height >= f.height)) g.height = f.height;
+    g.cells += f.cells;
+    g.points += f.points;
+  }
+
+  void refreshDerived(Track& t) const noexcept {
+    double r = opt.min_body_radius;
+    for (float sr : t.sensor_radius) {
+      if (std::isfinite(sr)) r = std::max(r, static_cast<double>(sr));
+    }
+    t.body_radius = r + opt.body_radius_margin;
+    t.moving_statistic = ConstantVelocityKalman::velocityStatistic(t.state);
+    t.moving = movingTest(t.state, t.moving_statistic);
+  }
+
+  bool movingTest(const CvState& s, double statistic) const noexcept {
+    return std::isfinite(statistic) && statistic > moving_chi2 &&
+           s.velocity().norm() >= opt.min_moving_speed;
+  }
+
+  void applyHit(Track& t, const CvState& predicted, const Hypothesis& h, bool shared,
+                double stamp) noexcept {
+    CvState s = predicted;
+    if (ConstantVelocityKalman::update(s, h.centroid, shared ? sharedNoise(h) : noise(h)) !=
+        Status::kSuccess) {
+      return;
+    }
+    t.state = s;
+    t.last_update = stamp;
+    ++t.hits;
+    t.sensor_mask |= 1u << h.sensor;
+    t.merged = shared;
+    t.hit_history = (t.hit_history << 1) | 1u;
+    ++t.counted_frames;
+    if (!shared) {
+      const double a = opt.feature_smoothing;
+      for (std::size_t k = 0; k < static_cast<std::size_t>(kMaxTrackingSensors); ++k) {
+        if (std::isfinite(h.features.density[k])) {
+          t.features.density[k] = smooth(t.features.density[k], h.features.density[k], a);
+        }
+      }
+      if (std::isfinite(h.height)) t.height = smooth(t.height, h.height, a);
+      auto& sr = t.sensor_radius[static_cast<std::size_t>(h.sensor)];
+      sr = smooth(sr, h.radius, a);
+    }
+    refreshDerived(t);
+  }
+
+  bool newTrack(const Hypothesis& h, double stamp) noexcept {
+    std::size_t slot = tracks.size();
+    if (tracks.size() >= static_cast<std::size_t>(opt.max_tracks)) {
+      // Replace the tentative track with the fewest hits (the oldest among equals).
+      slot = tracks.size();
+      for (std::size_t i = 0; i < tracks.size(); ++i) {
+        if (tracks[i].confirmed()) continue;
+        if (slot == tracks.size() || tracks[i].hits < tracks[slot].hits ||
+            (tracks[i].hits == tracks[slot].hits &&
+             tracks[i].last_update < tracks[slot].last_update)) {
+          slot = i;
+        }
+      }
+      if (slot == tracks.size()) {
+        ++stats.births_dropped;
+        return false;
+      }
+    } else {
+      tracks.emplace_back();  // capacity reserved: no allocation
+    }
+    Track& t = tracks[slot];
+    t = Track();
+    t.id = next_id++;
+    t.state = ConstantVelocityKalman::initialize(stamp, h.centroid, noise(h),
+                                                 opt.initial_velocity_sigma);
+    t.first_stamp = stamp;
+    t.last_update = stamp;
+    t.hits = 1;
+    t.sensor_mask = 1u << h.sensor;
+    t.hit_history = 1u;
+    t.counted_frames = 1;
+    t.features = h.features;
+    t.height = h.height;
+    t.sensor_radius[static_cast<std::size_t>(h.sensor)] = static_cast<float>(h.radius);
+    t.status = opt.confirm_hits <= 1 ? TrackStatus::kConfirmed : TrackStatus::kTentative;
+    refreshDerived(t);
+    ++stats.tracks_created;
+    return true;
+  }
+
+  void deleteExpired() noexcept {
+    const double now = newest;
+    auto dead = [&](const Track& t) {
+      const double idle = now - t.last_update;
+      return t.confirmed() ? idle > opt.coast_time : idle > opt.tentative_coast_time;
+    };
+    tracks.erase(std::remove_if(tracks.begin(), tracks.end(), dead), tracks.end());
+  }
+
+  /// Converts the frame into grid points; returns the number of robot points removed.
+  template <typename Insert>
+  void forEachPoint(const SensorFrame& frame, const Eigen::Isometry3d& pose,
+                    Insert&& insert) const noexcept {
+    if (const auto* scan = std::get_if<LaserScan>(&frame)) {
+      for (std::size_t i = 0; i < scan->ranges.size(); ++i) {
+        const double r = scan->ranges[i];
+        if (!std::isfinite(r) || r < scan->range_min || r > scan->range_max) continue;
+        const double a = scan->angle_min + static_cast<double>(i) * scan->angle_increment;
+        insert(pose * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0), 1.0);
+      }
+    } else if (const auto* img = std::get_if<DepthImage>(&frame)) {
+      const int stride = opt.depth_stride;
+      const double w = static_cast<double>(stride) * stride;
+      const CameraIntrinsics& k = img->intrinsics;
+      for (int v = stride / 2; v < k.height; v += stride) {
+        for (int u = stride / 2; u < k.width; u += stride) {
+          const double d = img->at(u, v);
+          if (!std::isfinite(d) || d <= 0.0 || d < img->range_min || d > img->range_max) continue;
+          insert(pose * (k.ray(u, v) * d), w);
+        }
+      }
+    } else if (const auto* cloud = std::get_if<PointCloud>(&frame)) {
+      const auto stride = static_cast<std::size_t>(opt.cloud_stride);
+      for (std::size_t i = 0; i < cloud->points.size(); i += stride) {
+        const Eigen::Vector3d p = cloud->points[i].cast<double>();
+        if (!p.allFinite()) continue;
+        insert(pose * p, static_cast<double>(stride));
+      }
+    }
+  }
+};
+
+Tracker::Tracker(std::vector<TrackingSensor> sensors, const TrackerOptions& o,
+                 std::shared_ptr<const RobotModel> model) {
+  checkOption(o.depth_stride >= 1, "depth_stride", o.depth_stride);
+  checkOption(o.cloud_stride >= 1, "cloud_stride", o.cloud_stride);
+  checkOption(std::isfinite(o.self_filter_padding) && o.self_filter_padding >= 0.0,
+              "self_filter_padding", o.self_filter_padding);
+  checkOption(std::isfinite(o.density_weight) && o.density_weight >= 0.0, "density_weight",
+              o.density_weight);
+  checkOption(std::isfinite(o.height_weight) && o.height_weight >= 0.0, "height_weight",
+              o.height_weight);
+  checkOption(std::isfinite(o.feature_cost_cap) && o.feature_cost_cap >= 0.0, "feature_cost_cap",
+              o.feature_cost_cap);
+  checkOption(o.feature_smoothing > 0.0 && o.feature_smoothing <= 1.0, "feature_smoothing",
+              o.feature_smoothing);
+  checkOption(o.gate_probability > 0.0 && o.gate_probability < 1.0, "gate_probability",
+              o.gate_probability);
+  checkOption(std::isfinite(o.gate_distance) && o.gate_distance > 0.0, "gate_distance",
+              o.gate_distance);
+  checkOption(!std::isnan(o.unmatched_cost) && o.unmatched_cost > 0.0, "unmatched_cost",
+              o.unmatched_cost);
+  checkOption(std::isfinite(o.acceleration_noise) && o.acceleration_noise >= 0.0,
+              "acceleration_noise", o.acceleration_noise);
+  for (auto [name, v] : {std::pair<const char*, double>{"laser_sigma", o.laser_sigma},
+                         {"depth_sigma", o.depth_sigma},
+                         {"cloud_sigma", o.cloud_sigma},
+                         {"initial_velocity_sigma", o.initial_velocity_sigma}}) {
+    checkOption(std::isfinite(v) && v > 0.0, name, v);
+  }
+  for (auto [name, v] :
+       {std::pair<const char*, double>{"laser_centroid_offset", o.laser_centroid_offset},
+        {"depth_centroid_offset", o.depth_centroid_offset},
+        {"cloud_centroid_offset", o.cloud_centroid_offset},
+        {"split_radius", o.split_radius},
+        {"merge_margin", o.merge_margin},
+        {"merge_sigma_fraction", o.merge_sigma_fraction},
+        {"min_moving_speed", o.min_moving_speed},
+        {"prediction_horizon", o.prediction_horizon},
+        {"k_sigma", o.k_sigma},
+        {"min_body_radius", o.min_body_radius},
+        {"body_radius_margin", o.body_radius_margin}}) {
+    checkOption(std::isfinite(v) && v >= 0.0, name, v);
+  }
+  checkOption(o.confirm_hits >= 1, "confirm_hits", o.confirm_hits);
+  checkOption(o.confirm_window >= o.confirm_hits && o.confirm_window <= 32, "confirm_window",
+              o.confirm_window);
+  checkOption(std::isfinite(o.tentative_coast_time) && o.tentative_coast_time > 0.0,
+              "tentative_coast_time", o.tentative_coast_time);
+  checkOption(std::isfinite(o.coast_time) && o.coast_time > 0.0, "coast_time", o.coast_time);
+  checkOption(o.max_tracks >= 1 && o.max_tracks <= 100000, "max_tracks", o.max_tracks);
+  checkOption(std::isfinite(o.max_frame_age) && o.max_frame_age > 0.0, "max_frame_age",
+              o.max_frame_age);
+  checkOption(o.moving_significance > 0.0 && o.moving_significance < 1.0, "moving_significance",
+              o.moving_significance);
+  checkOption(std::isfinite(o.prediction_step) && o.prediction_step > 0.0 &&
+                  o.prediction_horizon / o.prediction_step <= 10000.0,
+              "prediction_step", o.prediction_step);
+
+  std::vector<ObstacleGridSensor> gs;
+  std::vector<double> sig;
+  for (std::size_t i = 0; i < sensors.size(); ++i) {
+    TrackingSensor& s = sensors[i];
+    const double def_sigma = s.kind == TrackingSensorKind::kLaser2D       ? o.laser_sigma
+                             : s.kind == TrackingSensorKind::kDepthCamera ? o.depth_sigma
+                                                                          : o.cloud_sigma;
+    const double def_off = s.kind == TrackingSensorKind::kLaser2D ? o.laser_centroid_offset
+                           : s.kind == TrackingSensorKind::kDepthCamera ? o.depth_centroid_offset
+                                                                        : o.cloud_centroid_offset;
+    if (std::isnan(s.measurement_sigma)) s.measurement_sigma = def_sigma;
+    if (std::isnan(s.centroid_offset)) s.centroid_offset = def_off;
+    SAFEMANIP_CHECK(std::isfinite(s.measurement_sigma) && s.measurement_sigma > 0.0,
+                    InvalidArgumentError, "tracking sensor '", s.id,
+                    "': measurement_sigma must be positive, got ", s.measurement_sigma);
+    gs.push_back({s.id, s.kind, s.centroid_offset});
+    sig.push_back(s.measurement_sigma);
+  }
+  impl_ = std::make_unique<Impl>(std::move(sensors), o, std::move(gs), std::move(model));
+  Impl& m = *impl_;
+  m.sigma = std::move(sig);
+  if (m.model) {
+    PointClassifierOptions po;
+    po.extra_padding = o.self_filter_padding;
+    m.classifier = std::make_unique<RobotPointClassifier>(*m.model, po);
+  }
+  m.gate_chi2 = chiSquare2Quantile(o.gate_probability);
+  m.moving_chi2 = chiSquare2Quantile(1.0 - o.moving_significance);
+  const auto nt = static_cast<std::size_t>(o.max_tracks);
+  const auto nh = static_cast<std::size_t>(o.grid.max_hypotheses);
+  m.tracks.reserve(nt);
+  m.hyps.reserve(nh);
+  m.last_stamp.assign(m.sensors.size(), kNaN);
+  m.pred.resize(nt);
+  m.eligible.resize(nt);
+  m.track_hyp.resize(nt);
+  m.updated.resize(nt);
+  m.rows.reserve(nt);
+  m.hyp_track.resize(nh);
+  m.hyp_shared.resize(nh);
+  m.hyp_consumed.resize(nh);
+  m.cost.resize(nt * nh);
+  m.solver.reserve(o.max_tracks, o.grid.max_hypotheses);
+}
+
+Tracker::~Tracker() = default;
+Tracker::Tracker(Tracker&&) noexcept = default;
+Tracker& Tracker::operator=(Tracker&&) noexcept = default;
+
+const TrackerOptions& Tracker::options() const noexcept { return impl_->opt; }
+const std::vector<TrackingSensor>& Tracker::sensors() const noexcept { return impl_->sensors; }
+int Tracker::sensorIndex(const std::string& id) const noexcept {
+  return impl_->grid.sensorIndex(id);
+}
+
+void Tracker::setStaticFootprints(const std::vector<StaticFootprint>& footprints) {
+  impl_->grid.setStaticFootprints(footprints);
+}
+
+void Tracker::setGraspTargets(const std::vector<GraspTarget>& targets) {
+  SAFEMANIP_CHECK(impl_->classifier != nullptr, InvalidArgumentError,
+                  "Tracker::setGraspTargets: the tracker has no robot model");
+  impl_->classifier->setGraspTargets(targets);
+}
+
+Status Tracker::setGridCenter(const Eigen::Vector2d& center) noexcept {
+  return impl_->grid.setCenter(center);
+}
+
+Status Tracker::processFrame(const SensorFrame& frame, const FrameContext& ctx) noexcept {
+  Impl& m = *impl_;
+  const SensorHeader& header = headerOf(frame);
+  const int s = m.grid.sensorIndex(header.sensor_id);
+  if (s < 0) {
+    ++m.stats.frames_invalid;
+    return Status::kInvalidInput;
+  }
+  const TrackingSensorKind kind = m.sensors[static_cast<std::size_t>(s)].kind;
+  const bool type_ok = (kind == TrackingSensorKind::kLaser2D && frame.index() == 0) ||
+                       (kind == TrackingSensorKind::kDepthCamera && frame.index() == 1) ||
+                       (kind == TrackingSensorKind::kPointCloud3D && frame.index() == 2);
+  const Eigen::Isometry3d pose =
+      ctx.world_T_sensor != nullptr ? *ctx.world_T_sensor : header.world_T_sensor;
+  if (!type_ok || checkFrame(frame) != Status::kSuccess || !pose.matrix().allFinite()) {
+    ++m.stats.frames_invalid;
+    return Status::kInvalidInput;
+  }
+  const double t = header.stamp;
+  const double prev = m.last_stamp[static_cast<std::size_t>(s)];
+  if ((std::isfinite(prev) && !(t > prev)) || t < m.newest - m.opt.max_frame_age) {
+    ++m.stats.frames_stale;
+    return Status::kStaleInput;
+  }
+
+  // Self-filter set-up.
+  Status result = Status::kSuccess;
+  bool filter = false;
+  if (m.classifier) {
+    if (ctx.kinematics != nullptr &&
+        m.classifier->setConfiguration(*ctx.kinematics, ctx.attached) == Status::kSuccess) {
+      filter = true;
+    } else {
+      result = Status::kApproximate;
+    }
+  }
+
+  // Points into the sensor's layer.
+  m.grid.beginFrame(s, t, pose.translation());
+  const double floor_z = m.opt.grid.floor_z;
+  const double h_min = m.opt.grid.min_obstacle_height, h_max = m.opt.grid.ceiling_height;
+  std::uint64_t robot = 0, inserted = 0;
+  m.forEachPoint(frame, pose, [&](const Eigen::Vector3d& p, double w) {
+    const double h = p.z() - floor_z;
+    if (!(h > h_min && h < h_max)) return;  // floor, ceiling, NaN: before the costly filter
+    if (filter && m.classifier->classifyPoint(p) != PointLabel::kOther) {
+      ++robot;
+      return;
+    }
+    if (m.grid.addPoint(p, w)) ++inserted;
+  });
+  m.grid.endFrame();
+  m.stats.points_robot += robot;
+  m.stats.points_inserted += inserted;
+  m.last_stamp[static_cast<std::size_t>(s)] = t;
+  m.newest = std::max(m.newest, t);
+  ++m.stats.frames_processed;
+  m.grid.extractHypotheses(s, m.hyps);
+
+  // Prediction of every track to the measurement time.
+  const std::size_t nt = m.tracks.size(), nh = m.hyps.size();
+  for (std::size_t i = 0; i < nt; ++i) {
+    const Track& tr = m.tracks[i];
+    m.eligible[i] = t >= tr.last_update;
+    m.track_hyp[i] = -1;
+    m.updated[i] = 0;
+    if (m.eligible[i]) {
+      if (m.kf.predict(tr.state, t, m.pred[i]) != Status::kSuccess) m.eligible[i] = 0;
+    } else {
+      ++m.stats.late_updates_skipped;
+    }
+  }
+  for (std::size_t j = 0; j < nh; ++j) {
+    m.hyp_track[j] = -1;
+    m.hyp_shared[j] = 0;
+    m.hyp_consumed[j] = 0;
+  }
+
+  // Two-stage global assignment: confirmed tracks first, then tentative ones.
+  for (int stage = 0; stage < 2; ++stage) {
+    m.rows.clear();
+    for (std::size_t i = 0; i < nt; ++i) {
+      if (m.eligible[i] && (m.tracks[i].confirmed() == (stage == 0))) {
+        m.rows.push_back(static_cast<int>(i));
+      }
+    }
+    m.assign();
+  }
+
+  // Splits: unassigned fragments near an assigned hypothesis join it.
+  for (std::size_t j = 0; j < nh; ++j) {
+    if (m.hyp_track[j] >= 0) continue;
+    double best = m.opt.split_radius;
+    int g = -1;
+    for (std::size_t k = 0; k < nh; ++k) {
+      if (m.hyp_track[k] < 0) continue;
+      const double d = (m.hyps[k].centroid - m.hyps[j].centroid).norm();
+      if (d <= best) {
+        best = d;
+        g = static_cast<int>(k);
+      }
+    }
+    if (g >= 0) {
+      Impl::absorb(m.hyps[static_cast<std::size_t>(g)], m.hyps[j]);
+      m.hyp_consumed[j] = 1;
+    }
+  }
+
+  // Merges: an unassigned confirmed track inside a hypothesis assigned to another confirmed
+  // track shares it; every sharer is updated with inflated noise.
+  for (std::size_t i = 0; i < nt; ++i) {
+    if (!m.eligible[i] || m.track_hyp[i] >= 0 || !m.tracks[i].confirmed()) continue;
+    double best = kInf;
+    int hb = -1;
+    for (std::size_t j = 0; j < nh; ++j) {
+      const int owner = m.hyp_track[j];
+      if (owner < 0 || !m.tracks[static_cast<std::size_t>(owner)].confirmed()) continue;
+      const Hypothesis& h = m.hyps[j];
+      const double d = (m.pred[i].position() - h.centroid).norm();
+      if (d > h.radius + m.opt.merge_margin || d >= best) continue;
+      if (!std::isfinite(m.pairCost(i, h, m.sharedNoise(h)))) continue;
+      best = d;
+      hb = static_cast<int>(j);
+    }
+    if (hb >= 0) {
+      m.track_hyp[i] = hb;
+      m.hyp_shared[static_cast<std::size_t>(hb)] = 1;
+    }
+  }
+
+  // Updates and misses.
+  for (std::size_t i = 0; i < nt; ++i) {
+    Track& tr = m.tracks[i];
+    if (!m.eligible[i]) continue;
+    const int j = m.track_hyp[i];
+    if (j >= 0) {
+      const Hypothesis& h = m.hyps[static_cast<std::size_t>(j)];
+      m.applyHit(tr, m.pred[i], h, m.hyp_shared[static_cast<std::size_t>(j)] != 0, t);
+      m.updated[i] = 1;
+    } else if ((tr.sensor_mask >> s) & 1u) {
+      tr.hit_history <<= 1;  // a counting frame without a hit
+      ++tr.counted_frames;
+    }
+  }
+  // Confirmation (M of N) and failed tentative tracks.
+  const int M = m.opt.confirm_hits, N = m.opt.confirm_window;
+  const std::uint32_t window = N >= 32 ? ~0u : ((1u << N) - 1u);
+  for (std::size_t i = 0; i < nt; ++i) {
+    Track& tr = m.tracks[i];
+    if (tr.confirmed()) continue;
+    const int hits = popcount(tr.hit_history & window);
+    if (hits >= M) {
+      tr.status = TrackStatus::kConfirmed;
+    } else if (hits + std::max(0, N - tr.counted_frames) < M) {
+      tr.last_update = -kInf;  // cannot be confirmed any more: deleted below
+    }
+  }
+
+  // Births from the remaining hypotheses.
+  for (std::size_t j = 0; j < nh; ++j) {
+    if (m.hyp_track[j] >= 0 || m.hyp_consumed[j]) continue;
+    const Hypothesis& h = m.hyps[j];
+    bool explained = false;
+    for (std::size_t i = 0; i < m.tracks.size() && !explained; ++i) {
+      const Track& tr = m.tracks[i];
+      if (!std::isfinite(tr.last_update)) continue;
+      if (i >= nt || m.updated[i]) {  // updated or born in this frame
+        explained = (tr.position() - h.centroid).norm() <= m.opt.split_radius;
+      } else if (!m.eligible[i]) {
+        // A late frame: compare with the track retrodicted to the frame's time.
+        CvState back;
+        explained = m.kf.predict(tr.state, t, back) == Status::kSuccess &&
+                    (back.position() - h.centroid).norm() <= m.opt.split_radius;
+      }
+    }
+    if (!explained) m.newTrack(h, t);
+  }
+  m.deleteExpired();
+  return result;
+}
+
+Status Tracker::advanceTo(double stamp) noexcept {
+  if (!std::isfinite(stamp)) return Status::kInvalidInput;
+  impl_->newest = std::max(impl_->newest, stamp);
+  impl_->deleteExpired();
+  return Status::kSuccess;
+}
+
+const std::vector<Track>& Tracker::tracks() const noexcept { return impl_->tracks; }
+
+const Track* Tracker::findTrack(std::uint64_t id) const noexcept {
+  for (const Track& t : impl_->tracks) {
+    if (t.id == id) return &t;
+  }
+  return nullptr;
+}
+
+Status Tracker::trackStateAt(std::uint64_t id, double stamp, CvState& out) const noexcept {
+  if (!std::isfinite(stamp)) return Status::kInvalidInput;
+  const Track* t = findTrack(id);
+  if (t == nullptr) return Status::kNoSolution;
+  return impl_->kf.predict(t->state, std::max(stamp, t->last_update), out);
+}
+
+Status Tracker::predict(double stamp, ObstaclePredictions& out) const noexcept {
+  const Impl& m = *impl_;
+  if (!std::isfinite(stamp)) return Status::kInvalidInput;
+  const int steps = static_cast<int>(std::floor(m.opt.prediction_horizon / m.opt.prediction_step + 1e-9));
+  std::size_t n = 0;
+  for (const Track& t : m.tracks) {
+    if (t.confirmed() || m.opt.predict_tentative) ++n;
+  }
+  try {
+    out.obstacles.resize(n);
+    for (auto& o : out.obstacles) o.footprints.resize(static_cast<std::size_t>(steps + 1));
+  } catch (...) {
+    return Status::kInvalidInput;
+  }
+  out.stamp = stamp;
+  std::size_t k = 0;
+  const double ceiling = m.opt.grid.ceiling_height;
+  for (const Track& t : m.tracks) {
+    if (!(t.confirmed() || m.opt.predict_tentative)) continue;
+    ObstaclePrediction& o = out.obstacles[k++];
+    o.track_id = t.id;
+    CvState now;
+    if (m.kf.predict(t.state, std::max(stamp, t.last_update), now) != Status::kSuccess) now = t.state;
+    o.position = now.position();
+    o.velocity = now.velocity();
+    for (int i = 0; i <= steps; ++i) {
+      FootprintAt& f = o.footprints[static_cast<std::size_t>(i)];
+      f.time = stamp + i * m.opt.prediction_step;
+      CvState p;
+      if (m.kf.predict(t.state, std::max(f.time, t.last_update), p) != Status::kSuccess) p = t.state;
+      f.center = p.position();
+      f.covariance = p.positionCovariance();
+      f.radius = t.body_radius + m.opt.k_sigma * std::sqrt(std::max(0.0, largestEigenvalue(f.covariance)));
+      f.height = std::isfinite(t.height) ? t.height : ceiling;
+    }
+  }
+  return Status::kSuccess;
+}
+
+const std::vector<Hypothesis>& Tracker::lastHypotheses() const noexcept { return impl_->hyps; }
+const ObstacleGrid& Tracker::grid() const noexcept { return impl_->grid; }
+double Tracker::time() const noexcept { return impl_->newest; }
+const TrackerStats& Tracker::stats() const noexcept { return impl_->stats; }
+
+bool Tracker::isMoving(const CvState& state) const noexcept {
+  return impl_->movingTest(state, ConstantVelocityKalman::velocityStatistic(state));
+}
+
+void Tracker::reset() {
+  Impl& m = *impl_;
+  m.tracks.clear();
+  m.hyps.clear();
+  m.grid.clear();
+  std::fill(m.last_stamp.begin(), m.last_stamp.end(), kNaN);
+  m.newest = -kInf;
+}
+
+}  // namespace safemanip
