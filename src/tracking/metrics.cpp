@@ -233,6 +233,8 @@ void MotAccumulator::removeIgnored(std::vector<ObjectId>& truth_ids,
   }
   std::vector<ObjectId> t;
   std::vector<ObjectId> h;
+  t.reserve(keep_rows.size());
+  h.reserve(keep_cols.size());
   Eigen::MatrixXd d(static_cast<Eigen::Index>(keep_rows.size()),
                     static_cast<Eigen::Index>(keep_cols.size()));
   for (std::size_t a = 0; a < keep_rows.size(); ++a) {
