@@ -384,13 +384,18 @@ struct SimCalibration {
 /// nominal (URDF) pose by `truth`; calibrated from the nominal pose (the identity).
 SimCalibration calibrateSimulatedKinect(const std::vector<Eigen::VectorXd>& arm_configurations,
                                         const Eigen::Isometry3d& truth,
-                                        const CalibrationOptions& options = {}) {
+                                        const CalibrationOptions& options = {},
+                                        bool noise_free = false) {
   sim::Scene scene = sim::loadScene(resourcePath("scenes/empty_room.yaml"));
   sim::SensorSpec kinect = sim::sensorPreset("kinect");
   kinect.id = "kinect_left";
   kinect.mount.link = "kinect_left";
   kinect.mount.mount_T_sensor = truth;
   kinect.seed = 21;
+  if (noise_free) {
+    kinect.noise = sim::NoiseSpec{};
+    kinect.camera.quantize_disparity = false;
+  }
   scene.sensors = {kinect};
   sim::SimWorld world(scene);
   const RobotModel& model = world.model();
@@ -442,14 +447,181 @@ TEST(CalibrationSim, DemonstratorKinectRecoversAKnownMisCalibration) {
   const double dt = translationError(r.mount_T_sensor, truth);
   const double dr = rotationError(r.mount_T_sensor, truth);
   std::printf("[ figures  ] 5 configurations: translation error %.3f mm, rotation error %.4f deg, "
-              "residual %.2f mm, %zu inliers of %zu points, %d iterations, %.2f s\n",
+              "residual %.2f mm, %zu inliers of %zu points, %d iterations, conditioning %.3g, %.3f s\n",
               dt * 1e3, dr / kDeg, r.rms_residual * 1e3, r.inliers, r.points_used, r.iterations,
-              c.seconds);
+              r.conditioning, c.seconds);
   EXPECT_EQ(r.status, Status::kSuccess) << r.message;
-  EXPECT_LT(dt, 0.002);
+  EXPECT_LT(dt, 0.0015);
   EXPECT_LT(dr, 0.1 * kDeg);
   EXPECT_LT(r.rms_residual, 0.006);
   EXPECT_GT(r.inliers, 2000u);
   EXPECT_NEAR(r.correction_translation, 0.03, 0.003);
   EXPECT_NEAR(r.correction_rotation, 3 * kDeg, 0.1 * kDeg);
+}
+
+TEST(CalibrationSim, ASingleViewOfTheFoldedArmIsWorseThanManyViews) {
+  // The arm folded back towards the platform: few points, on nearly parallel capsules. A single
+  // such view constrains some directions only weakly (noise-free, its conditioning is 1e-4);
+  // eight views of the arm in different configurations, the folded one among them, fix it.
+  const Eigen::Isometry3d truth = kinectMisCalibration();
+  const Eigen::VectorXd folded_arm = arm({0.0, 0.5, 0.0, -2.0, 0.0, 2.0, 0.0});
+  const SimCalibration folded = calibrateSimulatedKinect({folded_arm}, truth);
+  const SimCalibration many = calibrateSimulatedKinect(
+      {arm({0.5, 0.6, 0.0, 0.9, 0.0, 0.5, 0.0}), arm({-0.6, 0.8, 0.3, 0.6, -0.5, 0.7, 1.0}),
+       arm({1.0, 0.3, -0.4, 1.5, 0.8, -0.6, 0.0}), arm({-1.2, 1.0, 0.5, 0.4, 0.0, 1.0, 0.5}),
+       arm({0.9, 0.9, -0.8, 1.1, 0.6, -0.4, 0.0}), arm({-0.3, 0.4, 1.0, 1.6, -1.0, 0.9, 0.0}),
+       folded_arm, arm({0.2, 1.3, 0.0, 0.3, 1.2, 1.0, 0.0})},
+      truth);
+  const double folded_t = translationError(folded.result.mount_T_sensor, truth);
+  const double folded_r = rotationError(folded.result.mount_T_sensor, truth);
+  const double many_t = translationError(many.result.mount_T_sensor, truth);
+  const double many_r = rotationError(many.result.mount_T_sensor, truth);
+  std::printf("[ figures  ] folded arm, 1 view: %.3f mm, %.4f deg, conditioning %.3g; 8 views: "
+              "%.3f mm, %.4f deg, conditioning %.3g, %.3f s\n",
+              folded_t * 1e3, folded_r / kDeg, folded.result.conditioning, many_t * 1e3,
+              many_r / kDeg, many.result.conditioning, many.seconds);
+  EXPECT_TRUE(succeeded(folded.result.status)) << folded.result.message;
+  EXPECT_GT(folded_t, 3.0 * many_t);
+  EXPECT_GT(folded_r, 3.0 * many_r);
+  EXPECT_LT(folded.result.conditioning, many.result.conditioning);
+  EXPECT_EQ(many.result.status, Status::kSuccess) << many.result.message;
+  EXPECT_LT(many_t, 0.002);
+  EXPECT_LT(many_r, 0.15 * kDeg);
+  EXPECT_LT(many.result.rms_residual, 0.006);
+}
+
+TEST(CalibrationSim, TheStraightArmAloneIsDegenerate) {
+  // Arm straight up and noise-free: every visible shape is coaxial, so the rotation about the
+  // arm's axis is unobservable; it is reported, and the rest is exact.
+  const Eigen::Isometry3d truth = kinectMisCalibration();
+  CalibrationOptions o;
+  o.stride = 2;
+  const SimCalibration c = calibrateSimulatedKinect({arm({0, 0, 0, 0, 0, 0, 0})}, truth, o, true);
+  EXPECT_EQ(c.result.status, Status::kApproximate);
+  EXPECT_NE(c.result.message.find("degenerate"), std::string::npos) << c.result.message;
+  EXPECT_LT(c.result.conditioning, 1e-6);
+  EXPECT_LT(c.result.rms_residual, 1e-5);
+  // Noise-free data with a well-posed set of views: exact.
+  const SimCalibration good = calibrateSimulatedKinect(
+      {arm({0.0, -0.5, 0.0, 1.2, 0.0, -0.8, 0.0}), arm({1.0, 0.3, -0.4, 1.5, 0.8, -0.6, 0.0})},
+      truth, o, true);
+  EXPECT_EQ(good.result.status, Status::kSuccess) << good.result.message;
+  EXPECT_LT(translationError(good.result.mount_T_sensor, truth), 1e-5);
+  EXPECT_LT(rotationError(good.result.mount_T_sensor, truth), 1e-5);
+  EXPECT_LT(good.result.rms_residual, 1e-5);
+}
+
+// ---- bad input --------------------------------------------------------------------------------
+
+namespace {
+std::vector<CalibrationObservation> goodObservations(const KinematicTreeModel& model,
+                                                     const Eigen::Isometry3d& truth) {
+  return sampledObservations(model, model.linkIndex("mast"), truth, {0.0, 1.0, -1.2}, 300, 2);
+}
+}  // namespace
+
+TEST(CalibrationBadInput, MalformedFramesConfigurationsAndOptionsThrowNamingTheValue) {
+  const KinematicTreeModel model(turntable(false));
+  const Eigen::Isometry3d truth = pose({0.0, 0.0, 0.1}, {0, 1, 0}, 100 * kDeg);
+  const SensorMount guess{"mast", truth};
+  auto obs = goodObservations(model, truth);
+
+  EXPECT_THROW_WITH(calibrateSensorExtrinsics(model, guess, {}), InvalidArgumentError,
+                    "no observations");
+  EXPECT_THROW_WITH(calibrateSensorExtrinsics(model, SensorMount{"camera_mast", truth}, obs),
+                    UnknownNameError, "camera_mast");
+  SensorMount bad_guess = guess;
+  bad_guess.mount_T_sensor.matrix()(0, 3) = std::nan("");
+  EXPECT_THROW_WITH(calibrateSensorExtrinsics(model, bad_guess, obs), InvalidArgumentError,
+                    "initial mount_T_sensor");
+
+  auto wrong_size = obs;
+  wrong_size[1].q = Eigen::VectorXd::Zero(3);
+  EXPECT_THROW_WITH(calibrateSensorExtrinsics(model, guess, wrong_size), InvalidArgumentError,
+                    "observation 1", "3 entries", "1 joints");
+  auto nan_q = obs;
+  nan_q[2].q[0] = std::nan("");
+  EXPECT_THROW_WITH(calibrateSensorExtrinsics(model, guess, nan_q), InvalidArgumentError,
+                    "observation 2", "joint 'turn'", "nan");
+
+  auto empty_cloud = obs;
+  std::get<PointCloud>(empty_cloud[0].frame).points.clear();
+  EXPECT_THROW_WITH(calibrateSensorExtrinsics(model, guess, empty_cloud), InvalidArgumentError,
+                    "observation 0", "empty");
+  DepthImage image;
+  image.intrinsics = CameraIntrinsics{500, 500, 31.5, 23.5, 64, 48};
+  image.range_min = 0.5;
+  image.range_max = 4.0;
+  image.depth.assign(64 * 47, 1.0f);  // one row short
+  auto wrong_image = obs;
+  wrong_image[1].frame = image;
+  EXPECT_THROW_WITH(calibrateSensorExtrinsics(model, guess, wrong_image), InvalidArgumentError,
+                    "observation 1", "size differs");
+  image.depth.clear();
+  image.intrinsics.width = 0;
+  wrong_image[1].frame = image;
+  EXPECT_THROW_WITH(calibrateSensorExtrinsics(model, guess, wrong_image), InvalidArgumentError,
+                    "observation 1", "empty");
+
+  const auto expectOptionError = [&](auto set, const char* fragment) {
+    CalibrationOptions o;
+    set(o);
+    EXPECT_THROW_WITH(calibrateSensorExtrinsics(model, guess, obs, o), InvalidArgumentError,
+                      fragment);
+  };
+  expectOptionError([](CalibrationOptions& o) { o.stride = 0; }, "stride = 0");
+  expectOptionError([](CalibrationOptions& o) { o.initial_gate = -0.1; }, "initial_gate = -0.1");
+  expectOptionError([](CalibrationOptions& o) { o.final_gate = 0.5; }, "final_gate = 0.5");
+  expectOptionError([](CalibrationOptions& o) { o.gate_shrink = 0.0; }, "gate_shrink = 0");
+  expectOptionError([](CalibrationOptions& o) { o.robust_scale = std::nan(""); },
+                    "robust_scale = nan");
+  expectOptionError([](CalibrationOptions& o) { o.max_iterations = 0; }, "max_iterations = 0");
+  expectOptionError([](CalibrationOptions& o) { o.translation_tolerance = -1; },
+                    "translation_tolerance = -1");
+  expectOptionError([](CalibrationOptions& o) { o.max_step_rotation = 0; },
+                    "max_step_rotation = 0");
+  expectOptionError([](CalibrationOptions& o) { o.min_inliers = 2; }, "min_inliers = 2");
+  expectOptionError([](CalibrationOptions& o) { o.degeneracy_threshold = 1.0; },
+                    "degeneracy_threshold = 1");
+}
+
+TEST(CalibrationBadInput, NoUsablePointsGiveNoSolutionAndKeepTheGuess) {
+  const KinematicTreeModel model(turntable(false));
+  const Eigen::Isometry3d truth = pose({0.0, 0.0, 0.1}, {0, 1, 0}, 100 * kDeg);
+  const SensorMount guess{"mast", truth * pose({0.01, 0, 0}, {0, 0, 1}, 1 * kDeg)};
+  // A depth image of NaN, zero, infinite and out-of-range depths only.
+  DepthImage image;
+  image.intrinsics = CameraIntrinsics{500, 500, 31.5, 23.5, 64, 48};
+  image.range_min = 0.5;
+  image.range_max = 4.0;
+  image.depth.assign(64 * 48, std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t i = 0; i < image.depth.size(); i += 3) image.depth[i] = 0.0f;
+  for (std::size_t i = 1; i < image.depth.size(); i += 3) {
+    image.depth[i] = (i % 2 == 0) ? std::numeric_limits<float>::infinity() : 0.2f;
+  }
+  CalibrationObservation ob;
+  ob.frame = image;
+  ob.q = Eigen::VectorXd::Zero(1);
+  CalibrationResult r = calibrateSensorExtrinsics(model, guess, {ob});
+  EXPECT_EQ(r.status, Status::kNoSolution);
+  EXPECT_NE(r.message.find("too few inliers: 0"), std::string::npos) << r.message;
+  EXPECT_EQ(r.points_used, 0u);
+  EXPECT_LT(maxAbsDiff(r.mount_T_sensor.matrix(), guess.mount_T_sensor.matrix()), 1e-15);
+  EXPECT_TRUE(std::isnan(r.rms_residual));
+
+  // Points that are all far from the robot (a wall 3 m away): none are candidates.
+  PointCloud wall;
+  for (int i = 0; i < 500; ++i) wall.points.emplace_back(0.001f * i - 0.25f, 0.1f, 3.0f);
+  ob.frame = wall;
+  r = calibrateSensorExtrinsics(model, guess, {ob});
+  EXPECT_EQ(r.status, Status::kNoSolution);
+  EXPECT_EQ(r.inliers, 0u);
+  EXPECT_LT(maxAbsDiff(r.mount_T_sensor.matrix(), guess.mount_T_sensor.matrix()), 1e-15);
+
+  // Fewer robot points than min_inliers.
+  auto few = sampledObservations(model, model.linkIndex("mast"), truth, {0.4}, 20, 9);
+  r = calibrateSensorExtrinsics(model, guess, few);  // 60 points, every 4th used: 15 < 100
+  EXPECT_EQ(r.status, Status::kNoSolution);
+  EXPECT_EQ(r.points_used, 15u);
+  EXPECT_NE(r.message.find("minimum 100"), std::string::npos) << r.message;
 }

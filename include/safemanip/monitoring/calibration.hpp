@@ -112,7 +112,10 @@ struct CalibrationResult {
   double correction_translation = 0.0;
   double correction_rotation = 0.0;
   /// Smallest over largest eigenvalue of the scaled normal equations at the estimate (1: all
-  /// directions equally constrained, 0: a direction unconstrained).
+  /// directions equally constrained, 0: a direction unconstrained). Measurement noise raises it
+  /// above what the geometry alone gives (noise-free views of the demonstrator's arm that gave
+  /// 1e-4 gave 7e-3 with Kinect noise), so a small but non-zero value is no proof of a good
+  /// estimate: use views of the robot in several configurations.
   double conditioning = 0.0;
 };
 
