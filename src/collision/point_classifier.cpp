@@ -290,6 +290,13 @@ void RobotPointClassifier::setGraspTargets(const std::vector<GraspTarget>& targe
 
 void RobotPointClassifier::clearGraspTargets() noexcept { impl_->target_tests.clear(); }
 
+bool RobotPointClassifier::robotBounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const noexcept {
+  if (!impl_->robot_valid) return false;
+  lo = impl_->robot_lo.cast<double>();
+  hi = impl_->robot_hi.cast<double>();
+  return true;
+}
+
 PointLabel RobotPointClassifier::classifyPoint(const Eigen::Vector3d& point_world,
                                                int* link) const noexcept {
   const Impl& im = *impl_;

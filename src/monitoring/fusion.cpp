@@ -1,1 +1,175 @@
-// (in progress)
+// Fusion of the per-sensor sets (O = u_i (P_i u (O_i \ u_{j != i} F_j)), free space eroded by
+// its age) and the robot's own voxels.
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "safemanip/monitoring/sensor_sets.hpp"
+
+namespace safemanip {
+
+namespace {
+
+// Bits of FusionWorkspace::combined.
+constexpr std::uint8_t kAnyP = 0x01;
+constexpr std::uint8_t kAnyO = 0x02;
+constexpr std::uint8_t kAnyF = 0x04;  // in some (eroded) F_j
+constexpr std::uint8_t kAnyR = 0x08;
+
+bool sameGrid(const VoxelGridSpec& a, const VoxelGridSpec& b) noexcept {
+  return a.origin == b.origin && a.resolution == b.resolution && a.size == b.size;
+}
+
+// One separable pass of the erosion of a 0/1 volume by a box of half-width h along one axis:
+// dst[v] = 1 iff src is 1 at every voxel within h steps of v along the axis (voxels outside the
+// grid count as 0). The volume is `outer` blocks of `len` lines, each line element `block`
+// bytes apart (block = 1: x; block = nx: y; block = nx ny: z); the inner loop runs over `block`
+// contiguous lines at once, with run-length counters.
+void erodeAxis(const std::uint8_t* src, std::uint8_t* dst, std::size_t outer, std::size_t len,
+               std::size_t block, int h, std::uint16_t* run) noexcept {
+  const std::uint16_t need = static_cast<std::uint16_t>(h + 1);
+  for (std::size_t o = 0; o < outer; ++o) {
+    const std::uint8_t* s = src + o * len * block;
+    std::uint8_t* d = dst + o * len * block;
+    // Forward: run of ones ending at t.
+    std::fill(run, run + block, std::uint16_t{0});
+    for (std::size_t t = 0; t < len; ++t) {
+      const std::uint8_t* st = s + t * block;
+      std::uint8_t* dt = d + t * block;
+      for (std::size_t b = 0; b < block; ++b) {
+        const std::uint16_t r = st[b] != 0 ? static_cast<std::uint16_t>(std::min<int>(run[b] + 1, need)) : 0;
+        run[b] = r;
+        dt[b] = r >= need ? 1 : 0;
+      }
+    }
+    // Backward: run of ones starting at t.
+    std::fill(run, run + block, std::uint16_t{0});
+    for (std::size_t t = len; t-- > 0;) {
+      const std::uint8_t* st = s + t * block;
+      std::uint8_t* dt = d + t * block;
+      for (std::size_t b = 0; b < block; ++b) {
+        const std::uint16_t r = st[b] != 0 ? static_cast<std::uint16_t>(std::min<int>(run[b] + 1, need)) : 0;
+        run[b] = r;
+        dt[b] = (dt[b] != 0 && r >= need) ? 1 : 0;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+FusionWorkspace::FusionWorkspace(const VoxelGridSpec& grid) {
+  grid.validate();
+  const std::size_t n = grid.numVoxels();
+  combined.assign(n, 0);
+  eroded.assign(n, 0);
+  scratch.assign(n, 0);
+  run.assign(static_cast<std::size_t>(grid.size.x()) * static_cast<std::size_t>(grid.size.y()), 0);
+}
+
+int erosionHalfWidth(double age, double person_speed, double resolution) noexcept {
+  const double r = person_speed * age;
+  if (!(r > 0.0)) return 0;
+  const double w = std::floor(r / resolution) + 1.0;
+  return w >= 30000.0 ? 30000 : static_cast<int>(w);
+}
+
+Status fuse(const std::vector<FusionInput>& inputs, const FusionOptions& options,
+            FusionWorkspace& workspace, VoxelObstacleModel& out) noexcept {
+  const VoxelGridSpec& grid = out.grid();
+  const std::size_t n = grid.numVoxels();
+  if (!(options.person_speed >= 0.0) || !std::isfinite(options.person_speed)) {
+    return Status::kInvalidInput;
+  }
+  if (workspace.combined.size() != n || workspace.eroded.size() != n ||
+      workspace.scratch.size() != n ||
+      workspace.run.size() <
+          static_cast<std::size_t>(grid.size.x()) * static_cast<std::size_t>(grid.size.y())) {
+    return Status::kInvalidInput;
+  }
+  for (const FusionInput& in : inputs) {
+    if (in.sets == nullptr) continue;
+    if (!sameGrid(in.sets->grid(), grid) || !(in.age >= 0.0)) return Status::kInvalidInput;
+  }
+  std::uint8_t* comb = workspace.combined.data();
+  std::memset(comb, 0, n);
+  const std::size_t nx = static_cast<std::size_t>(grid.size.x());
+  const std::size_t ny = static_cast<std::size_t>(grid.size.y());
+  const std::size_t nz = static_cast<std::size_t>(grid.size.z());
+  for (const FusionInput& in : inputs) {
+    if (in.sets == nullptr) continue;
+    const std::uint8_t* b = in.sets->bits();
+    for (std::size_t v = 0; v < n; ++v) {
+      const std::uint8_t x = b[v];
+      comb[v] |= static_cast<std::uint8_t>(((x & kSetP) ? kAnyP : 0) | ((x & kSetO) ? kAnyO : 0) |
+                                           ((x & kSetR) ? kAnyR : 0));
+    }
+    if (!in.sets->contributes_free_space) continue;
+    const int h = erosionHalfWidth(in.age, options.person_speed, grid.resolution);
+    if (h == 0) {
+      for (std::size_t v = 0; v < n; ++v) {
+        if (b[v] & kSetF) comb[v] |= kAnyF;
+      }
+      continue;
+    }
+    if (static_cast<std::size_t>(2 * h + 1) > std::min(nx, std::min(ny, nz))) {
+      continue;  // the box does not fit into the grid: nothing stays free
+    }
+    std::uint8_t* e = workspace.eroded.data();
+    std::uint8_t* s = workspace.scratch.data();
+    for (std::size_t v = 0; v < n; ++v) e[v] = (b[v] & kSetF) ? 1 : 0;
+    std::uint16_t* run = workspace.run.data();
+    erodeAxis(e, s, ny * nz, nx, 1, h, run);    // x
+    erodeAxis(s, e, nz, ny, nx, h, run);        // y
+    erodeAxis(e, s, 1, nz, nx * ny, h, run);    // z
+    for (std::size_t v = 0; v < n; ++v) {
+      if (s[v] != 0) comb[v] |= kAnyF;
+    }
+  }
+  std::uint8_t* cells = out.rawCells();
+  for (std::size_t v = 0; v < n; ++v) {
+    const std::uint8_t c = comb[v];
+    VoxelLabel label = VoxelLabel::kUnknown;
+    std::uint8_t shadow = 0;
+    if (c & kAnyP) {
+      label = VoxelLabel::kOccupied;
+    } else if ((c & kAnyO) && !(c & kAnyF)) {
+      label = VoxelLabel::kOccluded;
+    } else if (c & kAnyF) {
+      label = VoxelLabel::kFree;
+    } else if (c & kAnyR) {
+      shadow = VoxelObstacleModel::kRobotShadowFlag;
+    }
+    cells[v] = static_cast<std::uint8_t>((cells[v] & VoxelObstacleModel::kRobotFlag) |
+                                         static_cast<std::uint8_t>(label) | shadow);
+  }
+  return Status::kSuccess;
+}
+
+Status markRobotVoxels(const RobotPointClassifier& classifier, VoxelObstacleModel& out) noexcept {
+  Eigen::Vector3d lo, hi;
+  if (!classifier.robotBounds(lo, hi)) return Status::kInvalidInput;
+  out.clearRobot();
+  const VoxelGridSpec& g = out.grid();
+  // Voxels whose centre origin + (i + 1/2) resolution lies in [lo, hi].
+  Eigen::Vector3i i0, i1;
+  for (int a = 0; a < 3; ++a) {
+    const double f0 = std::ceil((lo[a] - g.origin[a]) / g.resolution - 0.5);
+    const double f1 = std::floor((hi[a] - g.origin[a]) / g.resolution - 0.5);
+    i0[a] = static_cast<int>(std::max(0.0, std::min(f0, static_cast<double>(g.size[a]))));
+    i1[a] = static_cast<int>(std::max(-1.0, std::min(f1, static_cast<double>(g.size[a] - 1))));
+  }
+  for (int k = i0.z(); k <= i1.z(); ++k) {
+    for (int j = i0.y(); j <= i1.y(); ++j) {
+      for (int i = i0.x(); i <= i1.x(); ++i) {
+        const Eigen::Vector3i idx(i, j, k);
+        const PointLabel l = classifier.classifyPoint(out.voxelCenter(idx));
+        if (l == PointLabel::kRobotLink || l == PointLabel::kAttachedObject) out.setRobot(idx);
+      }
+    }
+  }
+  return Status::kSuccess;
+}
+
+}  // namespace safemanip

@@ -1,1 +1,334 @@
-// (in progress)
+// One sensor's processing: input checks, ray classification with the self-filter, and the
+// dispatch to the set kernels of depth images and laser scans (point clouds give P only).
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "safemanip/core/error.hpp"
+#include "safemanip/core/robot_geometry.hpp"
+#include "safemanip/monitoring/sensor_sets.hpp"
+#include "sensor_kernels.hpp"
+
+namespace safemanip {
+
+// ---- SensorVoxelSets ----------------------------------------------------------------------------
+
+SensorVoxelSets::SensorVoxelSets(const VoxelGridSpec& grid) : grid_(grid) {
+  grid_.validate();
+  bits_.assign(grid_.numVoxels(), 0);
+}
+
+std::size_t SensorVoxelSets::count(std::uint8_t mask) const noexcept {
+  std::size_t n = 0;
+  for (const std::uint8_t b : bits_) n += (b & mask) == mask ? 1 : 0;
+  return n;
+}
+
+void SensorVoxelSets::clear() noexcept {
+  std::fill(bits_.begin(), bits_.end(), std::uint8_t{0});
+}
+
+// ---- SensorProcessor ----------------------------------------------------------------------------
+
+namespace {
+
+bool sameGrid(const VoxelGridSpec& a, const VoxelGridSpec& b) noexcept {
+  return a.origin == b.origin && a.resolution == b.resolution && a.size == b.size;
+}
+
+bool finitePose(const Eigen::Isometry3d& T) noexcept { return T.matrix().allFinite(); }
+
+// A sphere that holds a padded robot shape, attached object or grasp target (world frame [m]).
+struct Sphere {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
+// Slack on the pre-selecting spheres: they only choose the rays that the exact classifier tests.
+inline double slackRadius(double r) noexcept { return r * 1.001 + 1e-4; }
+
+}  // namespace
+
+struct SensorProcessor::Impl {
+  const RobotModel* model = nullptr;
+  VoxelGridSpec grid;
+  SensorProcessingOptions options;
+  RobotPointClassifier classifier;
+  std::vector<std::vector<double>> link_radius;  // bounding radius per link collision geometry
+  std::vector<Sphere> target_spheres;
+  std::vector<PlacedShape> placed;
+  std::vector<Sphere> spheres;  // this frame's robot and grasp-target spheres
+  detail::SetScratch scratch;
+
+  Impl(const RobotModel& m, const VoxelGridSpec& g, const SensorProcessingOptions& o)
+      : model(&m),
+        grid(g),
+        options(o),
+        classifier(m, PointClassifierOptions{o.self_filter_padding}) {}
+
+  void sizeRays(std::size_t n, int width, int height) {
+    if (scratch.classes.size() < n) scratch.classes.resize(n);
+    if (scratch.tested.size() < n) scratch.tested.resize(n);
+    scratch.all.resize(width, height);
+    scratch.obstacle.resize(width, height);
+    scratch.robot.resize(width, height);
+  }
+
+  // The bounding spheres of this frame's padded robot shapes and of the grasp targets.
+  void collectSpheres(const KinematicsData& data, const AttachedObjects* attached) noexcept {
+    placeRobotShapes(*model, data, attached, placed);
+    spheres.clear();
+    const double extra = options.self_filter_padding;
+    for (const PlacedShape& p : placed) {
+      double r = 0.0;
+      if (p.attached < 0) {
+        r = link_radius[static_cast<std::size_t>(p.link)][static_cast<std::size_t>(p.geometry)];
+      } else {
+        const Shape& shape = *p.shape;
+        switch (shape.type) {
+          case ShapeType::kSphere: r = shape.radius; break;
+          case ShapeType::kBox: r = 0.5 * shape.box_size.norm(); break;
+          case ShapeType::kCylinder: r = std::hypot(shape.radius, 0.5 * shape.length); break;
+          case ShapeType::kCapsule: r = shape.radius + 0.5 * shape.length; break;
+          case ShapeType::kMesh:
+            if (shape.mesh) {
+              for (const Eigen::Vector3d& v : shape.mesh->vertices) r = std::max(r, v.norm());
+            }
+            break;
+        }
+      }
+      if (spheres.size() < spheres.capacity()) {
+        spheres.push_back({p.world_T_shape.translation(), slackRadius(r + p.padding + extra)});
+      }
+    }
+    for (const Sphere& s : target_spheres) {
+      if (spheres.size() < spheres.capacity()) spheres.push_back(s);
+    }
+  }
+
+  bool isRobotPoint(const Eigen::Vector3d& p_world) const noexcept {
+    return classifier.classifyPoint(p_world) != PointLabel::kOther;
+  }
+
+  static RayClass rangeClass(double d, double range_min, double range_max) noexcept {
+    if (std::isnan(d) || d <= 0.0 || d < range_min || d == -std::numeric_limits<double>::infinity()) {
+      return RayClass::kInvalid;
+    }
+    if (d > range_max) return RayClass::kNoReturn;  // +inf included
+    return RayClass::kObstacle;
+  }
+
+  void classifyImage(const DepthImage& image, const Eigen::Isometry3d& world_T_sensor) noexcept {
+    const CameraIntrinsics& K = image.intrinsics;
+    const int W = K.width, H = K.height;
+    const std::size_t n = image.depth.size();
+    RayClass* cls = scratch.classes.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      cls[i] = rangeClass(image.depth[i], image.range_min, image.range_max);
+    }
+    // Self-filter: only pixels whose point lies in the bounding sphere of a padded shape can be
+    // robot; those go through the exact classifier, every other measured pixel is an obstacle.
+    std::memset(scratch.tested.data(), 0, n);
+    const Eigen::Isometry3d sensor_T_world = world_T_sensor.inverse();
+    for (const Sphere& sw : spheres) {
+      const Eigen::Vector3d c = sensor_T_world * sw.center;
+      const double r = sw.radius;
+      const double zmin = std::max(c.z() - r, image.range_min), zmax = c.z() + r;
+      if (zmax < image.range_min) continue;
+      int u0 = 0, u1 = W - 1, v0 = 0, v1 = H - 1;
+      if (c.z() - r > 1e-3) {
+        // x / z over the sphere's bounding box (z > 0 there) bounds the projection.
+        const double z_near = c.z() - r, z_far = c.z() + r;
+        const double xl = std::min((c.x() - r) / z_near, (c.x() - r) / z_far);
+        const double xh = std::max((c.x() + r) / z_near, (c.x() + r) / z_far);
+        const double yl = std::min((c.y() - r) / z_near, (c.y() - r) / z_far);
+        const double yh = std::max((c.y() + r) / z_near, (c.y() + r) / z_far);
+        const double ul = K.fx * xl + K.cx - 1.0, uh = K.fx * xh + K.cx + 1.0;
+        const double vl = K.fy * yl + K.cy - 1.0, vh = K.fy * yh + K.cy + 1.0;
+        if (uh < 0.0 || vh < 0.0 || ul > W - 1 || vl > H - 1) continue;
+        u0 = std::max(0, static_cast<int>(std::ceil(ul)));
+        u1 = std::min(W - 1, static_cast<int>(std::floor(uh)));
+        v0 = std::max(0, static_cast<int>(std::ceil(vl)));
+        v1 = std::min(H - 1, static_cast<int>(std::floor(vh)));
+      }
+      const double r2 = r * r;
+      for (int v = v0; v <= v1; ++v) {
+        const double ry = (v - K.cy) / K.fy;
+        const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+        for (int u = u0; u <= u1; ++u) {
+          const std::size_t idx = row + static_cast<std::size_t>(u);
+          if (cls[idx] != RayClass::kObstacle || scratch.tested[idx] != 0) continue;
+          const double d = image.depth[idx];
+          if (d < zmin || d > zmax) continue;
+          const Eigen::Vector3d p((u - K.cx) / K.fx * d, ry * d, d);
+          if ((p - c).squaredNorm() > r2) continue;
+          scratch.tested[idx] = 1;
+          if (isRobotPoint(world_T_sensor * p)) cls[idx] = RayClass::kRobot;
+        }
+      }
+    }
+  }
+
+  void classifyScan(const LaserScan& scan, const Eigen::Isometry3d& world_T_sensor) noexcept {
+    const std::size_t n = scan.ranges.size();
+    RayClass* cls = scratch.classes.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = scan.ranges[i];
+      cls[i] = rangeClass(r, scan.range_min, scan.range_max);
+      if (cls[i] != RayClass::kObstacle) continue;
+      const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+      if (isRobotPoint(world_T_sensor * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.0))) {
+        cls[i] = RayClass::kRobot;
+      }
+    }
+  }
+
+  void count(std::size_t n, SensorFrameStats& stats) const noexcept {
+    stats = {};
+    stats.rays = n;
+    for (std::size_t i = 0; i < n; ++i) {
+      switch (scratch.classes[i]) {
+        case RayClass::kInvalid: ++stats.invalid; break;
+        case RayClass::kNoReturn: ++stats.no_return; break;
+        case RayClass::kObstacle: ++stats.obstacle; break;
+        case RayClass::kRobot: ++stats.robot; break;
+      }
+    }
+  }
+};
+
+SensorProcessor::SensorProcessor(const RobotModel& model, const VoxelGridSpec& grid,
+                                 const SensorProcessingOptions& options) {
+  grid.validate();
+  SAFEMANIP_CHECK(std::isfinite(options.self_filter_padding) && options.self_filter_padding >= 0.0,
+                  InvalidArgumentError,
+                  "SensorProcessor: self_filter_padding must be finite and >= 0, got ",
+                  options.self_filter_padding, " m");
+  const RangeNoiseBound& nb = options.noise;
+  SAFEMANIP_CHECK(std::isfinite(nb.constant) && nb.constant >= 0.0 && std::isfinite(nb.linear) &&
+                      nb.linear >= 0.0 && std::isfinite(nb.quadratic) && nb.quadratic >= 0.0,
+                  InvalidArgumentError,
+                  "SensorProcessor: the noise bound must be finite and >= 0, got constant ",
+                  nb.constant, " m, linear ", nb.linear, ", quadratic ", nb.quadratic, " 1/m");
+  impl_ = std::make_unique<Impl>(model, grid, options);
+  Impl& im = *impl_;
+  std::size_t shapes = 0;
+  for (const LinkInfo& link : model.links()) {
+    std::vector<double> r;
+    for (const CollisionGeometry& geom : link.collision) r.push_back(geom.shape.boundingRadius());
+    shapes += r.size();
+    im.link_radius.push_back(std::move(r));
+  }
+  im.placed.reserve(shapes + 16);
+  im.spheres.reserve(shapes + 16);
+  const std::size_t corners = static_cast<std::size_t>(grid.size.x() + 1) *
+                              static_cast<std::size_t>(grid.size.y() + 1);
+  for (auto& layer : im.scratch.layer) {
+    for (auto& c : layer) c.resize(corners);
+  }
+  for (int c = 0; c < 3; ++c) {
+    im.scratch.pair_lo[c].resize(corners);
+    im.scratch.pair_hi[c].resize(corners);
+  }
+}
+
+SensorProcessor::~SensorProcessor() = default;
+SensorProcessor::SensorProcessor(SensorProcessor&&) noexcept = default;
+SensorProcessor& SensorProcessor::operator=(SensorProcessor&&) noexcept = default;
+
+const SensorProcessingOptions& SensorProcessor::options() const noexcept {
+  return impl_->options;
+}
+
+void SensorProcessor::setGraspTargets(const std::vector<GraspTarget>& targets) {
+  impl_->classifier.setGraspTargets(targets);  // validates
+  impl_->target_spheres.clear();
+  for (const GraspTarget& t : targets) {
+    impl_->target_spheres.push_back(
+        {t.world_T_shape.translation(), slackRadius(t.shape.boundingRadius() + t.padding)});
+  }
+  impl_->spheres.reserve(impl_->placed.capacity() + targets.size());
+}
+
+void SensorProcessor::prepare(const AttachedObjects& attached) {
+  impl_->classifier.prepare(attached);
+  impl_->placed.reserve(impl_->placed.capacity() + attached.objects().size());
+  impl_->spheres.reserve(impl_->placed.capacity() + impl_->target_spheres.size());
+}
+
+Status SensorProcessor::process(const SensorFrame& frame, const KinematicsData& robot_at_stamp,
+                                const AttachedObjects* attached,
+                                const Eigen::Isometry3d& world_T_sensor,
+                                const Eigen::Isometry3d& grid_T_world, SensorVoxelSets& out,
+                                std::vector<RayClass>* ray_classes) noexcept {
+  Impl& im = *impl_;
+  const bool grid_ok = sameGrid(out.grid(), im.grid);
+  if (grid_ok) out.clear();
+  out.contributes_free_space = false;
+  out.stats = {};
+  out.stamp = headerOf(frame).stamp;
+  const auto reject = [&]() noexcept {
+    if (ray_classes != nullptr) ray_classes->clear();
+    return Status::kInvalidInput;
+  };
+  if (!grid_ok || !finitePose(world_T_sensor) || !finitePose(grid_T_world)) return reject();
+  if (checkFrame(frame) != Status::kSuccess) return reject();
+  if (im.classifier.setConfiguration(robot_at_stamp, attached) != Status::kSuccess) {
+    return reject();
+  }
+  const Eigen::Isometry3d grid_T_sensor = grid_T_world * world_T_sensor;
+  std::size_t n = 0;
+  try {
+    if (const auto* image = std::get_if<DepthImage>(&frame)) {
+      n = image->depth.size();
+      im.sizeRays(n, image->intrinsics.width, image->intrinsics.height);
+      im.collectSpheres(robot_at_stamp, attached);
+      im.classifyImage(*image, world_T_sensor);
+      detail::depthImageSets(*image, im.options.noise, grid_T_sensor, im.scratch, out);
+      out.contributes_free_space = true;
+    } else if (const auto* scan = std::get_if<LaserScan>(&frame)) {
+      n = scan->ranges.size();
+      im.sizeRays(n, static_cast<int>(n), 1);
+      im.classifyScan(*scan, world_T_sensor);
+      const bool slice_free =
+          im.options.planar_free_space == PlanarScanFreeSpace::kSliceCertifiesVoxelLessConservative;
+      detail::laserScanSets(*scan, im.options.noise, grid_T_sensor, slice_free, im.scratch, out);
+      out.contributes_free_space = slice_free;
+    } else if (const auto* cloud = std::get_if<PointCloud>(&frame)) {
+      n = cloud->points.size();
+      im.sizeRays(n, static_cast<int>(std::max<std::size_t>(n, 1)), 1);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d p = cloud->points[i].cast<double>();
+        RayClass c = RayClass::kInvalid;
+        if (p.allFinite() && p.squaredNorm() > 0.0) {
+          const Eigen::Vector3d pw = world_T_sensor * p;
+          c = im.isRobotPoint(pw) ? RayClass::kRobot : RayClass::kObstacle;
+          if (c == RayClass::kObstacle) detail::markPoint(im.grid, grid_T_world * pw, out.bits());
+        }
+        im.scratch.classes[i] = c;
+      }
+      out.contributes_free_space = false;  // no ray structure: no V, no F
+    }
+  } catch (...) {
+    // Only the first frame of a new size allocates; without memory the frame is dropped.
+    out.clear();
+    out.contributes_free_space = false;
+    return reject();
+  }
+  im.count(n, out.stats);
+  if (ray_classes != nullptr) {
+    try {
+      ray_classes->resize(n);
+    } catch (...) {
+      ray_classes->clear();
+      return Status::kSuccess;
+    }
+    std::copy(im.scratch.classes.begin(), im.scratch.classes.begin() + static_cast<std::ptrdiff_t>(n),
+              ray_classes->begin());
+  }
+  return Status::kSuccess;
+}
+
+}  // namespace safemanip

@@ -99,6 +99,11 @@ class RobotPointClassifier {
                   const Eigen::Isometry3d& world_T_points, std::vector<PointLabel>& labels,
                   std::vector<int>* links = nullptr) const noexcept;
 
+  /// The axis-aligned box (world frame [m]) that holds every padded link shape and attached
+  /// object (extra padding included) of the last successful setConfiguration().
+  /// @return false (and `lo`, `hi` unchanged) if there is no valid configuration.
+  bool robotBounds(Eigen::Vector3d& lo, Eigen::Vector3d& hi) const noexcept;
+
   /// One point (world frame [m]); `link` receives the link as in classify().
   PointLabel classifyPoint(const Eigen::Vector3d& point_world, int* link = nullptr) const noexcept;
 

@@ -173,12 +173,20 @@ struct FusionOptions {
 /// Scratch space of fuse() (sized by the constructor: fusing does not allocate).
 class FusionWorkspace {
  public:
+  /// @throws InvalidArgumentError for an invalid grid.
   explicit FusionWorkspace(const VoxelGridSpec& grid);
-  /// Union of the eroded free sets and scratch for the erosion, one byte per voxel.
-  std::vector<std::uint8_t> free_count;
+  /// Per voxel: which of "in some P_i", "in some O_i", "in some eroded F_j", "in some R_i" hold.
+  std::vector<std::uint8_t> combined;
+  /// One free set being eroded and the scratch of its separable passes, one byte per voxel.
   std::vector<std::uint8_t> eroded;
   std::vector<std::uint8_t> scratch;
+  /// Run-length counters of the erosion, one per voxel of an x-y slice.
+  std::vector<std::uint16_t> run;
 };
+
+/// The erosion half-width of free space of age `age` [s]: floor(person_speed * age /
+/// resolution) + 1 voxels when person_speed * age > 0, else 0 (no erosion).
+int erosionHalfWidth(double age, double person_speed, double resolution) noexcept;
 
 /// Fuses the sensors' sets into `out` (same grid; its labels and shadow flags are overwritten,
 /// robot flags are kept): occupied if in some P_i; occluded if in some O_i and in no other
@@ -192,10 +200,18 @@ class FusionWorkspace {
 Status fuse(const std::vector<FusionInput>& inputs, const FusionOptions& options,
             FusionWorkspace& workspace, VoxelObstacleModel& out) noexcept;
 
-/// Flags as robot every voxel of `out` whose centre lies within half a voxel edge of the padded
-/// robot (so the voxel surely intersects it; the robot's voxels are never obstacle). `classifier`
-/// must be configured for the robot at fusion time in the grid frame.
-/// @return the classifier's status.
+/// Flags as robot every voxel of `out` whose centre the classifier labels robot link or attached
+/// object, and clears the robot flag of every other voxel. Only voxels whose centre lies in the
+/// classifier's robotBounds() are tested. `classifier` must be configured for the robot at fusion
+/// time in the grid frame (setConfiguration with the configuration in the grid's frame).
+///
+/// Which voxels this flags depends on the classifier's padding: a voxel whose centre lies within
+/// a distance e of the robot's shapes (link padding included) is flagged iff e <= extra_padding.
+/// With extra_padding = s + resolution / 2 the flagged voxels are those whose centre lies within
+/// half a voxel edge of the robot padded by s (e.g. the self-filter padding). Grasp targets are
+/// not flagged (they are not robot: their measurements only make R_i).
+/// @return kInvalidInput (and `out` unchanged) if the classifier has no valid configuration;
+///         kSuccess otherwise.
 Status markRobotVoxels(const RobotPointClassifier& classifier, VoxelObstacleModel& out) noexcept;
 
 }  // namespace safemanip
