@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 
@@ -343,6 +344,33 @@ TEST(Calibration, OutliersOffTheRobotAndNaNPointsAreIgnored) {
   EXPECT_LT(rotationError(r.mount_T_sensor, truth), 1e-6);
   EXPECT_EQ(r.inliers, 3u * 3u * 500u);  // exactly the robot's points
   EXPECT_LT(r.rms_residual, 1e-6);
+}
+
+TEST(Calibration, SeededSubsetsOfThePointsAreRepeatable) {
+  const KinematicTreeModel model(turntable(false));
+  const Eigen::Isometry3d truth = pose({0.01, 0.0, 0.08}, Eigen::Vector3d(1, 0, 1), 95 * kDeg);
+  const auto obs = sampledObservations(model, model.linkIndex("mast"), truth, {0.2, -1.0, 2.0},
+                                       400, 6);
+  const SensorMount guess{"mast", truth * pose({0.02, -0.02, 0.0}, {0, 1, 1}, 2 * kDeg)};
+  CalibrationOptions o;
+  o.stride = 1;
+  o.max_points_per_observation = 150;
+  const CalibrationResult a = calibrateSensorExtrinsics(model, guess, obs, o);
+  const CalibrationResult b = calibrateSensorExtrinsics(model, guess, obs, o);
+  o.seed = 2;
+  const CalibrationResult c = calibrateSensorExtrinsics(model, guess, obs, o);
+  EXPECT_EQ(a.points_used, 3u * 150u);
+  EXPECT_EQ(a.inliers_per_observation, std::vector<std::size_t>(3, 150u));
+  // The same seed gives the same subset and bit for bit the same estimate.
+  EXPECT_EQ(a.mount_T_sensor.matrix(), b.mount_T_sensor.matrix());
+  EXPECT_EQ(a.iterations, b.iterations);
+  // Another subset of exact points gives the same pose up to rounding, by another path.
+  EXPECT_NE(a.mount_T_sensor.matrix(), c.mount_T_sensor.matrix());
+  for (const CalibrationResult* r : {&a, &c}) {
+    EXPECT_EQ(r->status, Status::kSuccess) << r->message;
+    EXPECT_LT(translationError(r->mount_T_sensor, truth), 1e-6);
+    EXPECT_LT(rotationError(r->mount_T_sensor, truth), 1e-6);
+  }
 }
 
 TEST(Calibration, ASphereAloneIsFlaggedDegenerateAndItsCentreStillFound) {
