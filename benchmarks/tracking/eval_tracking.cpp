@@ -1,0 +1,157 @@
+// eval_tracking: the tracking evaluation of docs/tracking.md. For every evaluation scene
+// (share/safemanip/scenes/tracking_*.yaml) and seed, the simulator renders the demonstrator's two
+// SICK S300 and two Kinects; the same frames go to the tracker with the paper's feature term and
+// to the position-only baseline; the program prints per scene both trackers side by side with the
+// targets (CLEAR MOT, IDF1, HOTA for all and for visible bodies, velocity RMSE, moving / static
+// F1, containment of the true future footprints in the predicted areas over the horizon).
+//
+// Usage: eval_tracking [--seeds N] [--scene NAME]... [--duration S] [--json FILE] [--svg DIR]
+//                      [--camera-decimation D] [--threads T]
+//   --seeds N              seeds 0 .. N-1 per scene (default 20; seed 0 is the scene as written)
+//   --scene NAME           only this scene (repeatable): nominal, crowded, crossings, handover,
+//                          stop_and_go
+//   --duration S           simulated seconds per run (default: the scene's, 16 s to 18 s)
+//   --json FILE            writes every figure as JSON
+//   --svg DIR              writes DIR/tracking_<scene>.svg, the top view of seed 0
+//   --camera-decimation D  renders the Kinects at 1/D resolution per axis (default 1: 640 x 480)
+//   --threads T            runs seeds on T threads (default 1)
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "safemanip/core/error.hpp"
+#include "tracking/tracking_eval.hpp"
+
+namespace {
+
+using namespace safemanip;
+using namespace safemanip::eval;
+
+[[noreturn]] void usage(const char* message) {
+  std::fprintf(stderr,
+               "eval_tracking: %s\nusage: eval_tracking [--seeds N] [--scene NAME]... "
+               "[--duration S] [--json FILE] [--svg DIR] [--camera-decimation D] [--threads T]\n",
+               message);
+  std::exit(2);
+}
+
+long parseInteger(const std::string& flag, const char* text, long min) {
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  if (end == text || *end != '\0' || v < min) {
+    usage((flag + " needs an integer >= " + std::to_string(min) + ", got '" + text + "'").c_str());
+  }
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 20;
+  int threads = 1;
+  std::vector<std::string> scene_names;
+  std::string json_path, svg_dir;
+  RunOptions options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&]() -> const char* {
+      if (i + 1 >= argc) usage((a + " needs a value").c_str());
+      return argv[++i];
+    };
+    if (a == "--seeds") {
+      seeds = static_cast<int>(parseInteger(a, value(), 1));
+    } else if (a == "--scene") {
+      scene_names.emplace_back(value());
+    } else if (a == "--duration") {
+      const char* v = value();
+      char* end = nullptr;
+      options.duration = std::strtod(v, &end);
+      if (end == v || *end != '\0' || !(options.duration > 0.0)) {
+        usage((std::string("--duration needs seconds > 0, got '") + v + "'").c_str());
+      }
+    } else if (a == "--json") {
+      json_path = value();
+    } else if (a == "--svg") {
+      svg_dir = value();
+    } else if (a == "--camera-decimation") {
+      options.camera_decimation = static_cast<int>(parseInteger(a, value(), 1));
+    } else if (a == "--threads") {
+      threads = static_cast<int>(parseInteger(a, value(), 1));
+    } else if (a == "--help" || a == "-h") {
+      usage("the tracking evaluation (docs/tracking.md)");
+    } else {
+      usage(("unknown argument '" + a + "'").c_str());
+    }
+  }
+
+  try {
+    std::vector<EvalScene> scenes;
+    if (scene_names.empty()) {
+      scenes = evalScenes();
+    } else {
+      for (const std::string& n : scene_names) scenes.push_back(evalScene(n));
+    }
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<SceneFigures> figures;
+    for (const EvalScene& scene : scenes) {
+      std::vector<RunRecord> runs(static_cast<std::size_t>(seeds));
+      std::atomic<int> next{0};
+      std::mutex error_mutex;
+      std::string error;
+      const auto worker = [&]() {
+        for (int s = next++; s < seeds; s = next++) {
+          try {
+            RunOptions o = options;
+            o.record_picture = !svg_dir.empty() && s == 0;
+            runs[static_cast<std::size_t>(s)] = runScene(scene, static_cast<std::uint64_t>(s), o);
+          } catch (const std::exception& e) {
+            std::lock_guard<std::mutex> lock(error_mutex);
+            error = e.what();
+          }
+        }
+      };
+      std::vector<std::thread> pool;
+      for (int t = 1; t < std::min(threads, seeds); ++t) pool.emplace_back(worker);
+      worker();
+      for (std::thread& t : pool) t.join();
+      if (!error.empty()) throw std::runtime_error(error);
+      if (!svg_dir.empty()) {
+        const std::string path = svg_dir + "/tracking_" + scene.name + ".svg";
+        writeTrackSvg(path, runs.front());
+        std::printf("wrote %s\n", path.c_str());
+      }
+      figures.push_back(sceneFigures(runs, options.mot));
+      std::printf("%s\n", table(figures.back()).c_str());
+      std::fflush(stdout);
+    }
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("total wall time %.1f s (%d thread(s), camera decimation %d)\n", total, threads,
+                options.camera_decimation);
+    if (!json_path.empty()) {
+      std::ofstream out(json_path);
+      SAFEMANIP_CHECK(out.good(), FileError, json_path, ": cannot open for writing");
+      out << "{\"program\": \"eval_tracking\", \"seeds\": " << seeds
+          << ", \"camera_decimation\": " << options.camera_decimation
+          << ", \"wall_seconds\": " << total << ", \"scenes\": [";
+      for (std::size_t i = 0; i < figures.size(); ++i) {
+        out << (i ? ",\n" : "\n") << toJson(figures[i]);
+      }
+      out << "\n]}\n";
+      SAFEMANIP_CHECK(out.good(), FileError, json_path, ": write failed");
+      std::printf("wrote %s\n", json_path.c_str());
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "eval_tracking: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
