@@ -163,6 +163,12 @@ struct Tracker::Impl {
     g.points += f.points;
   }
 
+  /// Farthest cell centre plus half a cell (the hypothesis radius adds half a cell diagonal).
+  double bodyRadius(const Hypothesis& h) const noexcept {
+    const double res = opt.grid.resolution;
+    return std::max(0.0, h.radius - (0.5 * std::sqrt(2.0) - 0.5) * res);
+  }
+
   void refreshDerived(Track& t) const noexcept {
     double r = opt.min_body_radius;
     for (float sr : t.sensor_radius) {
@@ -201,7 +207,7 @@ struct Tracker::Impl {
       }
       if (std::isfinite(h.height)) t.height = smooth(t.height, h.height, a);
       auto& sr = t.sensor_radius[static_cast<std::size_t>(h.sensor)];
-      sr = smooth(sr, h.radius, a);
+      sr = smooth(sr, bodyRadius(h), a);
     }
     refreshDerived(t);
   }
@@ -209,10 +215,11 @@ struct Tracker::Impl {
   bool newTrack(const Hypothesis& h, double stamp) noexcept {
     std::size_t slot = tracks.size();
     if (tracks.size() >= static_cast<std::size_t>(opt.max_tracks)) {
-      // Replace the tentative track with the fewest hits (the oldest among equals).
+      // Replace the tentative track with the fewest hits (the oldest among equals) among those
+      // that had no hit in this frame.
       slot = tracks.size();
       for (std::size_t i = 0; i < tracks.size(); ++i) {
-        if (tracks[i].confirmed()) continue;
+        if (tracks[i].confirmed() || tracks[i].last_update >= stamp) continue;
         if (slot == tracks.size() || tracks[i].hits < tracks[slot].hits ||
             (tracks[i].hits == tracks[slot].hits &&
              tracks[i].last_update < tracks[slot].last_update)) {
@@ -239,7 +246,7 @@ struct Tracker::Impl {
     t.counted_frames = 1;
     t.features = h.features;
     t.height = h.height;
-    t.sensor_radius[static_cast<std::size_t>(h.sensor)] = static_cast<float>(h.radius);
+    t.sensor_radius[static_cast<std::size_t>(h.sensor)] = static_cast<float>(bodyRadius(h));
     t.status = opt.confirm_hits <= 1 ? TrackStatus::kConfirmed : TrackStatus::kTentative;
     refreshDerived(t);
     ++stats.tracks_created;
@@ -428,7 +435,11 @@ Status Tracker::processFrame(const SensorFrame& frame, const FrameContext& ctx) 
                        (kind == TrackingSensorKind::kPointCloud3D && frame.index() == 2);
   const Eigen::Isometry3d pose =
       ctx.world_T_sensor != nullptr ? *ctx.world_T_sensor : header.world_T_sensor;
-  if (!type_ok || checkFrame(frame) != Status::kSuccess || !pose.matrix().allFinite()) {
+  // An empty point cloud is a valid frame that saw nothing (checkFrame rejects it).
+  const auto* cloud = std::get_if<PointCloud>(&frame);
+  const bool empty_cloud = cloud != nullptr && cloud->points.empty();
+  if (!type_ok || !pose.matrix().allFinite() ||
+      (empty_cloud ? !std::isfinite(header.stamp) : checkFrame(frame) != Status::kSuccess)) {
     ++m.stats.frames_invalid;
     return Status::kInvalidInput;
   }

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "safemanip/collision/point_classifier.hpp"
 #include "safemanip/core/prediction.hpp"
 #include "safemanip/core/robot_model.hpp"
 #include "safemanip/core/sensor_frames.hpp"
@@ -26,8 +27,6 @@
 #include "safemanip/tracking/obstacle_grid.hpp"
 
 namespace safemanip {
-
-struct GraspTarget;  // collision/point_classifier.hpp
 
 /// One sensor the tracker integrates.
 struct TrackingSensor {
@@ -80,8 +79,10 @@ struct TrackerOptions {
   double unmatched_cost = std::numeric_limits<double>::infinity();
 
   // ---- Kalman filter ------------------------------------------------------------------------
-  /// White-acceleration noise density q [m^2/s^3].
-  double acceleration_noise = 1.0;
+  /// White-acceleration noise density q [m^2/s^3]: the velocity's random walk grows by
+  /// sqrt(q t). Larger follows turns and stops faster, smaller gives tighter velocities and
+  /// predicted areas.
+  double acceleration_noise = 0.1;
   /// Default measurement standard deviation per axis by sensor kind [m].
   double laser_sigma = 0.05;
   double depth_sigma = 0.05;
@@ -118,8 +119,9 @@ struct TrackerOptions {
   /// A confirmed track is deleted when it had no hit for this long [s], > 0.
   double coast_time = 1.0;
   /// At most this many tracks live at once, >= 1. When a birth finds the table full, it replaces
-  /// the tentative track with the fewest hits (the oldest among equals); if every track is
-  /// confirmed, the birth is dropped (TrackerStats::births_dropped counts them).
+  /// the tentative track with the fewest hits (the oldest among equals) among those without a
+  /// hit in the same frame; if there is none (every track confirmed or just hit), the birth is
+  /// dropped (TrackerStats::births_dropped counts them). Memory is fixed at construction.
   int max_tracks = 64;
   /// A frame older than the newest frame processed (any sensor) by more than this is rejected
   /// as stale [s], > 0. Younger late frames are processed (see Tracker::processFrame).
@@ -127,8 +129,8 @@ struct TrackerOptions {
 
   // ---- moving / static ----------------------------------------------------------------------
   /// Significance level alpha of the moving test: moving if v^T P_vv^-1 v exceeds the chi-square
-  /// (2 dof) quantile 1 - alpha (0.01: 9.21) AND |v| >= min_moving_speed. In (0, 1).
-  double moving_significance = 0.01;
+  /// (2 dof) quantile 1 - alpha (0.05: 5.99) AND |v| >= min_moving_speed. In (0, 1).
+  double moving_significance = 0.05;
   double min_moving_speed = 0.15;  ///< [m/s], >= 0
 
   // ---- prediction ---------------------------------------------------------------------------
@@ -139,8 +141,9 @@ struct TrackerOptions {
   /// in both axes, P(|e| <= k sigma) = 1 - exp(-k^2 / 2); k = sqrt(-2 ln 0.05) = 2.448 gives the
   /// 95 % containment target. >= 0.
   double k_sigma = 2.448;
-  /// The body radius of a track is the largest of its per-sensor smoothed hypothesis radii, at
-  /// least this [m] (a laser sees only a person's legs, a person's arms reach farther), >= 0.
+  /// The body radius of a track is the largest of its per-sensor smoothed body radii (the
+  /// distance from the centroid to the farthest cell centre plus half a cell), at least this [m]
+  /// (a laser sees only a person's legs, a person's arms reach farther), >= 0.
   double min_body_radius = 0.2;
   /// Added to the body radius [m], >= 0.
   double body_radius_margin = 0.0;
@@ -176,7 +179,8 @@ struct Track {
   SensorFeatures features;
   /// Smoothed height above the floor from 3D sensors [m]; NaN if never measured by one.
   double height = std::numeric_limits<double>::quiet_NaN();
-  /// Smoothed hypothesis radius per sensor [m] (NaN where never measured).
+  /// Smoothed body radius per sensor [m] (NaN where never measured): the distance from the
+  /// centroid to the farthest cell centre plus half a cell.
   std::array<float, kMaxTrackingSensors> sensor_radius;
   /// Radius of the body used for the predictions [m].
   double body_radius = 0.0;
@@ -264,7 +268,8 @@ class Tracker {
   /// @return kSuccess; kApproximate if processed without the self-filter (no kinematics given
   ///   though the tracker has a model, or the kinematics was invalid); kInvalidInput (nothing
   ///   changed but the counters) for an unknown sensor id, a frame type that does not match the
-  ///   sensor's kind, or a frame checkFrame() rejects; kStaleInput (nothing changed) for a frame
+  ///   sensor's kind, a non-finite pose, or a frame checkFrame() rejects (an empty point cloud
+  ///   is accepted: a frame that saw nothing); kStaleInput (nothing changed) for a frame
   ///   not newer than the previous frame of its sensor or older than max_frame_age.
   ///   NaN and infinite measurements inside a frame are skipped, never an error.
   Status processFrame(const SensorFrame& frame, const FrameContext& context = {}) noexcept;
