@@ -75,7 +75,7 @@ double percentile(std::vector<double> v, double p) {
 }
 
 void printRow(const Summary& s) {
-  std::printf("%-9s %6d %5zu %6d %6d %9.4f %9.4f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.2f\n",
+  std::printf("%-9s %6d %5zu %6d %6d %9.4f %9.4f %6.3f %6.3f %6.3f %6.3f %7.4f %7.4f %6.3f %6.3f %6.2f\n",
               s.name.c_str(), s.scenes, s.violations, s.scenes_with_violations,
               s.distance_failures, s.max_excess, s.max_excess_unknown, mean(s.price),
               percentile(s.price, 0.95), mean(s.price_view), percentile(s.price_view, 0.95),
@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
               seeds, first, first + seeds - 1, std::sqrt(3.0) * 0.05);
   std::printf("price = truly free voxels not labelled free / truly free voxels (whole volume; "
               "'view': within a free-space sensor's field of view)\n");
-  std::printf("%-9s %6s %5s %6s %6s %9s %9s %6s %6s %6s %6s %6s %6s %6s %6s %6s\n", "family",
+  std::printf("%-9s %6s %5s %6s %6s %9s %9s %6s %6s %6s %6s %7s %7s %6s %6s %6s\n", "family",
               "scenes", "viol", "vscn", "dfail", "dexc[m]", "dexcU[m]", "price", "p95", "view",
               "vp95", "occ", "occl", "unkn", "shadw", "s/scn");
   for (const Summary& s : families) printRow(s);

@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <iomanip>
 #include <limits>
 #include <memory>
@@ -567,8 +568,10 @@ void markIntersected(const VoxelGridSpec& grid, std::size_t num_shapes, GetShape
 }  // namespace detail
 
 /// Runs one random scene through a monitor of its sensors and checks it (see the file comment).
-/// `max_reports`: how many violations to describe in full.
-inline SceneEvaluation evaluateScene(RandomScene& rs, std::size_t max_reports = 5) {
+/// `max_reports`: how many violations to describe in full. `alter_frame`, if given, changes every
+/// frame before the monitor gets it (for negative controls).
+inline SceneEvaluation evaluateScene(RandomScene& rs, std::size_t max_reports = 5,
+                                     const std::function<void(SensorFrame&)>& alter_frame = nullptr) {
   SceneEvaluation ev;
   sim::SimWorld& world = *rs.world;
   WorkspaceMonitor monitor(world.robot().modelPtr(), monitoredSensorsFor(rs.scene, rs.sensor_ids));
@@ -581,7 +584,8 @@ inline SceneEvaluation evaluateScene(RandomScene& rs, std::size_t max_reports = 
     world.step(kSimDt, zero);
     monitor.pushJointState(world.time(), world.robot().position());
     bool accepted = false;
-    for (const sim::LabelledFrame& f : world.pollSensors()) {
+    for (sim::LabelledFrame& f : world.pollSensors()) {
+      if (alter_frame) alter_frame(f.frame);
       if (monitor.addFrame(f.frame) == Status::kSuccess) accepted = true;
     }
     if (accepted && world.time() >= kRunTime - 1e-9) break;

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <variant>
 #include <vector>
 
 #include "monitoring/random_scenes.hpp"
@@ -98,12 +99,12 @@ TEST(ConservativeMonitoring, ExactTruthMatchesTheSimulatorsOccupancyForAnAligned
                         << " occupied voxels differ";
 }
 
-TEST(ConservativeMonitoring, NoTrueObstacleIsFreeAndDistancesAreBoundedOverRandomScenes) {
-  constexpr int kSeeds = 6;  // one per family and one more; eval_monitoring runs hundreds
+// Runs the check on `seeds` and prints the price of safety.
+void checkSeeds(const std::vector<int>& seeds) {
   SceneEvaluation total;
   int distance_checks = 0, distance_checks_unknown = 0;
   double max_excess = -1.0, max_excess_unknown = -1.0;
-  for (int seed = 0; seed < kSeeds; ++seed) {
+  for (int seed : seeds) {
     RandomScene rs = generator().generate(static_cast<std::uint64_t>(seed));
     const SceneEvaluation ev = testing::evaluateScene(rs, 10);
     ASSERT_EQ(ev.update_status, Status::kSuccess) << "seed " << seed;
@@ -140,7 +141,7 @@ TEST(ConservativeMonitoring, NoTrueObstacleIsFreeAndDistancesAreBoundedOverRando
       "%.3f unknown (sum %.3f); of those in a free-space sensor's view: %.3f occupied, %.3f "
       "occluded, %.3f unknown (sum %.3f); distance excess max %.4f m (obstacles), %.4f m "
       "(including unknown), bound %.4f m\n",
-      kSeeds, total.fraction(total.free_occupied, total.truly_free),
+      static_cast<int>(seeds.size()), total.fraction(total.free_occupied, total.truly_free),
       total.fraction(total.free_occluded, total.truly_free),
       total.fraction(total.free_unknown, total.truly_free), total.priceOfSafety(),
       total.fraction(total.in_view_occupied, total.free_in_view),
@@ -150,6 +151,35 @@ TEST(ConservativeMonitoring, NoTrueObstacleIsFreeAndDistancesAreBoundedOverRando
   // Some truly free space in view is certified free (the check is not passed by labelling
   // everything obstacle).
   EXPECT_LT(total.priceOfSafetyInView(), 1.0);
+}
+
+// Few seeds here (ctest stays fast); eval_monitoring runs hundreds. Seeds 0 - 4 are one scene of
+// each family with all four sensors, seed 5 people seen by the two Kinects alone.
+TEST(ConservativeMonitoring, NoTrueObstacleIsFreeAmongPeopleStandingWalkingAndReaching) {
+  checkSeeds({0, 1, 5});
+}
+
+TEST(ConservativeMonitoring, NoTrueObstacleIsFreeAmongBoxesPolesAndMixedClutter) {
+  checkSeeds({2, 3, 4});
+}
+
+// Negative control: the check finds what a wrong monitor gets wrong. With the Kinects' mounts
+// believed 15 cm further along their optical axes than they are (a calibration error larger than
+// every margin), the certified free space reaches 15 cm into the surfaces they see, the floor
+// among them, and the check reports those voxels.
+TEST(ConservativeMonitoring, TheCheckCatchesAMiscalibratedSensor) {
+  const std::uint64_t seed = 2;
+  RandomScene rs = generator().generate(seed);
+  const SceneEvaluation ev = testing::evaluateScene(rs, 1, [](SensorFrame& frame) {
+    if (auto* image = std::get_if<DepthImage>(&frame)) {
+      image->header.mount.mount_T_sensor.translate(Eigen::Vector3d(0.0, 0.0, 0.15));
+    }
+  });
+  ASSERT_EQ(ev.update_status, Status::kSuccess);
+  EXPECT_GT(ev.violations, 0U) << "seed " << seed;
+  ASSERT_FALSE(ev.violation_reports.empty());
+  std::printf("negative control (Kinects 15 cm off), seed %llu: %zu violations, e.g. %s\n",
+              static_cast<unsigned long long>(seed), ev.violations, ev.violation_reports[0].c_str());
 }
 
 }  // namespace
