@@ -50,7 +50,6 @@ class LiveRun {
       sensors.push_back(s);
     }
     TrackerOptions options;
-    options.grid.min_obstacle_height = eval::RunOptions::kFloorBand;  // see RunOptions
     if (!features) options = options.baseline();
     tracker_ = std::make_unique<Tracker>(sensors, options, world_.robot().modelPtr());
     tracker_->setStaticFootprints(eval::staticFootprints(world_.scene()));

@@ -10,10 +10,12 @@
 //   --seeds N              seeds 0 .. N-1 per scene (default 20; seed 0 is the scene as written)
 //   --scene NAME           only this scene (repeatable): nominal, crowded, crossings, handover,
 //                          stop_and_go
-//   --duration S           simulated seconds per run (default: the scene's, 16 s to 18 s)
+//   --duration S           simulated seconds per run (default: the scene's, 12 s or 14 s)
 //   --json FILE            writes every figure as JSON
 //   --svg DIR              writes DIR/tracking_<scene>.svg, the top view of seed 0
-//   --camera-decimation D  renders the Kinects at 1/D resolution per axis (default 1: 640 x 480)
+//   --camera-decimation D  renders the Kinects at 1/D resolution per axis (default 2: the
+//                          Kinect's 320 x 240 mode, with the tracker's depth stride halved, so
+//                          the tracker integrates the same 19,200 points per frame; 1: 640 x 480)
 //   --threads T            runs seeds on T threads (default 1)
 #include <algorithm>
 #include <atomic>

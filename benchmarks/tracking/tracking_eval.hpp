@@ -95,23 +95,16 @@ struct RunOptions {
   double eval_period = 0.1;   ///< [s]
   double eval_start = 0.5;    ///< First evaluation time [s]
   /// Depth cameras render 1 / camera_decimation of the pixels per axis (focal lengths and
-  /// principal point scaled, e.g. 2: the Kinect's 320 x 240 mode); the trackers' depth_stride is
-  /// divided by the same factor (at least 1) so that they integrate the same number of points.
-  int camera_decimation = 1;
+  /// principal point scaled; 2, the default: the Kinect's 320 x 240 depth mode, a quarter of the
+  /// rendering time); the trackers' depth_stride is divided by the same factor (at least 1), so
+  /// that they integrate the same points per frame (stride 4 at 640 x 480 = stride 2 at 320 x 240).
+  int camera_decimation = 2;
   TrackerOptions tracker;           ///< The tracker with features (the paper's d_A)
   TrackerOptions baseline;          ///< The position-only baseline (use_features = false)
   double moving_speed_threshold = 0.3;  ///< [m/s]
   MotOptions mot;                   ///< Match threshold 0.5 m, HOTA d_max 1 m
   bool record_picture = false;      ///< Keep what eval pictures draw (tracks' footprints)
-  /// The trackers' defaults except the grid's floor band: the demonstrator's S300 scan
-  /// 0.05 m above the floor, exactly at the default min_obstacle_height (points at most that
-  /// high are floor), so the band ends at 0.045 m (the Kinects' floor returns stay below: their
-  /// height error within the 4 m range is at most about 0.04 m).
-  RunOptions() {
-    tracker.grid.min_obstacle_height = kFloorBand;
-    baseline = tracker.baseline();
-  }
-  static constexpr double kFloorBand = 0.045;  ///< [m]
+  RunOptions() { baseline = tracker.baseline(); }
 };
 
 /// A body (person or trolley) at one evaluation time.

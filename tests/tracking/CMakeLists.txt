@@ -10,4 +10,8 @@ safemanip_add_test(test_tracking
     test_metrics.cpp
     test_obstacle_grid.cpp
     test_tracker.cpp
-  LIBS safemanip::tracking)
+    test_tracking_eval.cpp
+    ${PROJECT_SOURCE_DIR}/benchmarks/tracking/tracking_eval.cpp
+  LIBS safemanip::tracking safemanip::sim)
+# The evaluation harness (benchmarks/tracking) is compiled in for its smoke test.
+target_include_directories(test_tracking PRIVATE "${PROJECT_SOURCE_DIR}/benchmarks")

@@ -29,9 +29,12 @@ robot:
   start: {lwr_joint_2: -0.5, lwr_joint_4: 1.2, lwr_joint_6: -0.8}
   seed: 1
 
+# The S300 scan 0.15 m above the floor here (0.1 m above their links at 0.05 m): the simulated
+# people walk with straight legs swinging about the hips, which lifts both feet up to about 0.09 m
+# mid-stride, so a plane at 0.05 m would lose every walking person about half of the time.
 sensors:
-  - {id: laser_front, type: laser, preset: s300, mount: {link: laser_front}, seed: 1}
-  - {id: laser_rear, type: laser, preset: s300, mount: {link: laser_rear}, phase: 0.02, seed: 2}
+  - {id: laser_front, type: laser, preset: s300, mount: {link: laser_front, pose: {xyz: [0, 0, 0.1]}}, seed: 1}
+  - {id: laser_rear, type: laser, preset: s300, mount: {link: laser_rear, pose: {xyz: [0, 0, 0.1]}}, phase: 0.02, seed: 2}
   - {id: kinect_left, type: depth_camera, preset: kinect, mount: {link: kinect_left}, seed: 3}
   - {id: kinect_right, type: depth_camera, preset: kinect, mount: {link: kinect_right}, phase: 0.0167, seed: 4}
 
