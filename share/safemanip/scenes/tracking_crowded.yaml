@@ -139,7 +139,7 @@ people:
       - {position: [2.6, 1.5], speed: 0.9}
       - {position: [3.4, 1.5], speed: 0.9}
     loop: true
-  # A tenth walker on the east circuit.
+  # A third walker on the east circuit.
   - name: e3
     start: [3.4, -0.2]
     start_yaw: -1.5707963267948966
