@@ -164,7 +164,7 @@ TEST(WorkspaceMonitor, CorruptFramesAreRejectedAndMarkTheSensor) {
   EXPECT_EQ(snap.sensors[3].frames_rejected, 1U);
   EXPECT_FALSE(f.monitor->lastSensorSets(3).contributes_free_space);
   // A good frame heals it.
-  f.run(6);
+  EXPECT_GT(f.run(12), 0);
   ASSERT_EQ(f.monitor->update(snap), Status::kSuccess);
   EXPECT_FALSE(snap.sensors[3].corrupt);
   EXPECT_TRUE(f.monitor->lastSensorSets(3).contributes_free_space);
