@@ -51,7 +51,7 @@ void MinPyramid::build() noexcept {
   }
 }
 
-bool MinPyramid::descend(int level, int cx, int cy, int u0, int v0, int u1, int v1,
+bool MinPyramid::descend(int level, int stop, int cx, int cy, int u0, int v0, int u1, int v1,
                          float threshold) const noexcept {
   const std::size_t l = static_cast<std::size_t>(level);
   const float m = data_[offset_[l] + static_cast<std::size_t>(cy) * static_cast<std::size_t>(widths_[l]) +
@@ -62,6 +62,7 @@ bool MinPyramid::descend(int level, int cx, int cy, int u0, int v0, int u1, int 
   const int px1 = std::min(((cx + 1) << level) - 1, width_ - 1);
   const int py1 = std::min(((cy + 1) << level) - 1, height_ - 1);
   if (px0 >= u0 && px1 <= u1 && py0 >= v0 && py1 <= v1) return true;  // wholly inside
+  if (level <= stop) return true;  // straddles the border: the superset answers (conservative)
   const int cl = level - 1;
   const int wc = widths_[l - 1], hc = heights_[l - 1];
   for (int dy = 0; dy < 2; ++dy) {
@@ -72,7 +73,7 @@ bool MinPyramid::descend(int level, int cx, int cy, int u0, int v0, int u1, int 
       const int ccx = 2 * cx + dx;
       if (ccx >= wc) break;
       if ((ccx << cl) > u1 || (((ccx + 1) << cl) - 1) < u0) continue;
-      if (descend(cl, ccx, ccy, u0, v0, u1, v1, threshold)) return true;
+      if (descend(cl, stop, ccx, ccy, u0, v0, u1, v1, threshold)) return true;
     }
   }
   return false;
@@ -87,9 +88,10 @@ bool MinPyramid::anyAtMost(int u0, int v0, int u1, int v1, float threshold) cons
   if (!(globalMin() <= threshold)) return false;
   int level = 0;
   while ((u1 >> level) - (u0 >> level) > 1 || (v1 >> level) - (v0 >> level) > 1) ++level;
+  const int stop = std::max(level - kRefineLevels, 0);
   for (int cy = v0 >> level; cy <= v1 >> level; ++cy) {
     for (int cx = u0 >> level; cx <= u1 >> level; ++cx) {
-      if (descend(level, cx, cy, u0, v0, u1, v1, threshold)) return true;
+      if (descend(level, stop, cx, cy, u0, v0, u1, v1, threshold)) return true;
     }
   }
   return false;

@@ -37,17 +37,21 @@ class MinPyramid {
   float globalMin() const noexcept { return data_[offset_.back()]; }
 
   /// True if some pixel of the inclusive rectangle [u0, u1] x [v0, v1] (clipped to the image)
-  /// holds a value <= threshold. Exact: the query starts at the coarsest level on which the
-  /// rectangle spans at most 2 x 2 cells and descends only into cells whose minimum is <=
-  /// threshold and that straddle the rectangle's border (a cell wholly inside with a minimum <=
-  /// threshold answers at once). A cell's minimum covers a superset of the rectangle's pixels in
-  /// it, so stopping the descent early would only answer "yes" more often: O and R larger, F
-  /// smaller (conservative); the descent makes the answer exact at a cost that stays near the
-  /// 4 top-level lookups except along depth discontinuities.
+  /// holds a value <= threshold, or (conservatively) if some pixel near the rectangle does.
+  /// The query starts at the coarsest level on which the rectangle spans at most 2 x 2 cells and
+  /// descends at most kRefineLevels levels, only into cells whose minimum is <= threshold and
+  /// that straddle the rectangle's border (a cell wholly inside with a minimum <= threshold
+  /// answers at once). A straddling cell at the last level answers "yes": its minimum covers a
+  /// superset of the rectangle's pixels in it, which only makes O and R larger and F smaller
+  /// (conservative). The superset reaches at most 2^(top - kRefineLevels) pixels beyond the
+  /// rectangle, i.e. about a quarter of its size; small rectangles (top level <= kRefineLevels)
+  /// are answered exactly. The cost is at most 4 + 4 * 4 * kRefineLevels lookups, and near 4
+  /// away from depth discontinuities.
   bool anyAtMost(int u0, int v0, int u1, int v1, float threshold) const noexcept;
+  static constexpr int kRefineLevels = 2;
 
  private:
-  bool descend(int level, int cx, int cy, int u0, int v0, int u1, int v1,
+  bool descend(int level, int stop, int cx, int cy, int u0, int v0, int u1, int v1,
                float threshold) const noexcept;
   int width_ = 0, height_ = 0;
   std::vector<float> data_;

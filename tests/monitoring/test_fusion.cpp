@@ -130,7 +130,7 @@ TEST(Fusion, ErosionWidthMatchesBruteForce) {
         }
       }
     }
-    if (h <= 1) EXPECT_GT(free, 50u) << "seed " << seed;
+    if (h <= 1) { EXPECT_GT(free, 50u) << "seed " << seed; }
   }
   // An age whose box does not fit into the grid erodes everything.
   SensorVoxelSets all_free(g);

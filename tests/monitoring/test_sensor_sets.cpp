@@ -341,6 +341,41 @@ TEST(SensorSets, TwoSensorExampleMatchesBruteForceVoxelByVoxel) {
   EXPECT_EQ(model.label(idx(s.grid, 5, 1, 2)), VoxelLabel::kOccupied);
 }
 
+TEST(SensorSets, LargeFootprintsAreConservativeSupersets) {
+  // At 640 x 480 the footprints span up to ~40 pixels; the pyramid query then answers for a
+  // slightly larger rectangle: O and R may only grow and F may only shrink against the exact
+  // footprint, while P and V are exact.
+  TwoSensorScene s;
+  s.K = CameraIntrinsics{575.8157, 575.8157, 314.5, 235.5, 640, 480};
+  SensorProcessingOptions opt;
+  opt.noise = s.noise;
+  opt.self_filter_padding = 0.01;
+  const KinematicsData data = fk(*s.model);
+  for (const Eigen::Isometry3d& cam : {s.world_T_a, s.world_T_b}) {
+    std::vector<int> hit;
+    const DepthImage img = render(s.K, cam, {s.robot, s.obstacle}, hit);
+    SensorProcessor proc(*s.model, s.grid, opt);
+    SensorVoxelSets sets(s.grid);
+    std::vector<RayClass> cls;
+    ASSERT_EQ(proc.process(img, data, nullptr, cam, Eigen::Isometry3d::Identity(), sets, &cls),
+              Status::kSuccess);
+    const std::vector<std::uint8_t> exact =
+        bruteForceDepthSets(img, cls, s.noise, cam, s.grid);
+    std::size_t grown = 0;
+    for (std::size_t v = 0; v < s.grid.numVoxels(); ++v) {
+      const std::uint8_t k = sets.bits()[v], e = exact[v];
+      EXPECT_EQ(k & (kSetP | kSetV), e & (kSetP | kSetV)) << "voxel " << v;
+      if (e & kSetO) { EXPECT_NE(k & kSetO, 0) << "voxel " << v; }
+      if (e & kSetR) { EXPECT_NE(k & kSetR, 0) << "voxel " << v; }
+      if (k & kSetF) { EXPECT_NE(e & kSetF, 0) << "voxel " << v; }
+      grown += k != e;
+    }
+    EXPECT_GT(sets.count(kSetF), 100u);
+    // The price of the constant-time query stays small.
+    EXPECT_LT(grown, s.grid.numVoxels() / 10);
+  }
+}
+
 TEST(SensorSets, NoiseMarginKeepsVoxelsJustInFrontOfASurfaceNonFree) {
   // Camera frame = grid frame; a wall facing the camera at depth 2.03 m over the whole image.
   VoxelGridSpec g;
@@ -450,7 +485,7 @@ TEST(SensorSets, BadInputGivesStatusAndNoFreeSpace) {
               Status::kInvalidInput)
         << what;
     EXPECT_FALSE(out.contributes_free_space) << what;
-    if (out.grid().size == s.grid.size) EXPECT_EQ(out.count(kSetF), 0u) << what;
+    if (out.grid().size == s.grid.size) { EXPECT_EQ(out.count(kSetF), 0u) << what; }
   };
   DepthImage wrong = good;
   wrong.depth.resize(10);
@@ -609,9 +644,9 @@ TEST(SensorSets, LaserScanSetsMatchBruteForceBeams) {
             EXPECT_NE(b & kSetO, 0) << i << " " << j;
             ++exact_o;
           }
-          if (r) EXPECT_NE(b & kSetR, 0) << i << " " << j;
-          if (b & kSetF) EXPECT_TRUE(all_beyond) << i << " " << j;
-          if (!slice) EXPECT_EQ(b & kSetF, 0);
+          if (r) { EXPECT_NE(b & kSetR, 0) << i << " " << j; }
+          if (b & kSetF) { EXPECT_TRUE(all_beyond) << i << " " << j; }
+          if (!slice) { EXPECT_EQ(b & kSetF, 0); }
         }
       }
     }
@@ -671,7 +706,8 @@ TEST(SensorSets, RayClassesAgreeWithSimulatorGroundTruth) {
   opt.noise.quadratic = 0.0045 + 0.0016;  // 3 sigma + half a disparity step
   RobotPointClassifier near_robot(model, PointClassifierOptions{opt.self_filter_padding + 0.03});
   ASSERT_EQ(near_robot.setConfiguration(data, nullptr), Status::kSuccess);
-  const Eigen::Isometry3d base_T_world = data.world_T_link[0].inverse();
+  const Eigen::Isometry3d base_T_world =
+      data.world_T_link[static_cast<std::size_t>(model.linkIndex("omnirob_base_link"))].inverse();
   for (const std::string id : {"kinect_left", "kinect_right", "laser_front"}) {
     const sim::LabelledFrame lf = world.captureNow(id);
     const Eigen::Isometry3d world_T_sensor = headerOf(lf.frame).world_T_sensor;
@@ -705,9 +741,9 @@ TEST(SensorSets, RayClassesAgreeWithSimulatorGroundTruth) {
         EXPECT_EQ(cls[r], RayClass::kNoReturn) << id << " ray " << r;
       }
     }
-    if (id != "laser_front") EXPECT_GT(robot_rays, 1000u) << id;
+    if (id != "laser_front") { EXPECT_GT(robot_rays, 1000u) << id; }
     EXPECT_EQ(mismatches, 0u) << id;
-    if (id != "laser_front") EXPECT_GT(sets.count(kSetF), 1000u) << id;
+    if (id != "laser_front") { EXPECT_GT(sets.count(kSetF), 1000u) << id; }
   }
 }
 

@@ -143,8 +143,12 @@ class SensorProcessor {
   /// @param out receives the sets; out.grid() must equal the processor's grid.
   /// @param ray_classes if given, receives the class of every ray (beam or pixel, row-major).
   /// @return kInvalidInput (and empty sets with contributes_free_space = false) for a frame
-  ///         that checkFrame() rejects, non-finite poses or a grid mismatch; kSuccess otherwise.
-  ///         An empty frame (no rays) gives empty sets and kSuccess.
+  ///         that checkFrame() rejects (empty frames included), non-finite poses, kinematics
+  ///         the self-filter rejects or a grid mismatch; kSuccess otherwise. Depth images set
+  ///         contributes_free_space; laser scans only in the slice mode (see
+  ///         PlanarScanFreeSpace), point clouds never (they give P only). A footprint query may
+  ///         cover a few pixels or beams beyond the exact footprint (a min-pyramid cell that
+  ///         straddles its border), which only enlarges O and R and shrinks F.
   Status process(const SensorFrame& frame, const KinematicsData& robot_at_stamp,
                  const AttachedObjects* attached, const Eigen::Isometry3d& world_T_sensor,
                  const Eigen::Isometry3d& grid_T_world, SensorVoxelSets& out,
