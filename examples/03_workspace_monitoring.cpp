@@ -83,7 +83,9 @@ void writeIsometricSvg(const std::string& path, const VoxelObstacleModel& m,
   const double width = (umax - umin) * scale + 2 * margin;
   const double height = (vmax - vmin) * scale + 2 * margin + top;
   const auto sx = [&](const Eigen::Vector3d& p) { return margin + (p.dot(right) - umin) * scale; };
-  const auto sy = [&](const Eigen::Vector3d& p) { return top + margin + (vmax - p.dot(up)) * scale; };
+  const auto sy = [&](const Eigen::Vector3d& p) {
+    return top + margin + (vmax - p.dot(up)) * scale;
+  };
 
   std::FILE* f = std::fopen(path.c_str(), "w");
   SAFEMANIP_CHECK(f != nullptr, FileError, path, "cannot open the picture for writing");
@@ -97,8 +99,10 @@ void writeIsometricSvg(const std::string& path, const VoxelObstacleModel& m,
                width, height, margin, caption.c_str(), margin);
   // The grid's floor outline.
   {
-    const Eigen::Vector3d c[4] = {{lo.x(), lo.y(), lo.z()}, {hi.x(), lo.y(), lo.z()},
-                                  {hi.x(), hi.y(), lo.z()}, {lo.x(), hi.y(), lo.z()}};
+    const Eigen::Vector3d c[4] = {{lo.x(), lo.y(), lo.z()},
+                                  {hi.x(), lo.y(), lo.z()},
+                                  {hi.x(), hi.y(), lo.z()},
+                                  {lo.x(), hi.y(), lo.z()}};
     std::fprintf(f, "<polygon points=\"");
     for (const auto& p : c) std::fprintf(f, "%.1f,%.1f ", sx(p), sy(p));
     std::fprintf(f, "\" fill=\"#f4f4f4\" stroke=\"#999\"/>\n");
@@ -120,8 +124,9 @@ void writeIsometricSvg(const std::string& path, const VoxelObstacleModel& m,
         const Eigen::Vector3d o = g.origin + r * Eigen::Vector3d(i, j, k);
         const auto face = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                               const Eigen::Vector3d& c, const Eigen::Vector3d& d, const char* col) {
-          std::fprintf(f, "<polygon points=\"%.1f,%.1f %.1f,%.1f %.1f,%.1f %.1f,%.1f\" fill=\"%s\"/>\n",
-                       sx(a), sy(a), sx(b), sy(b), sx(c), sy(c), sx(d), sy(d), col);
+          std::fprintf(
+              f, "<polygon points=\"%.1f,%.1f %.1f,%.1f %.1f,%.1f %.1f,%.1f\" fill=\"%s\"/>\n",
+              sx(a), sy(a), sx(b), sy(b), sx(c), sy(c), sx(d), sy(d), col);
         };
         if (!solid(i, j, k + 1)) {
           face(o + Eigen::Vector3d(0, 0, r), o + Eigen::Vector3d(r, 0, r),
@@ -184,7 +189,7 @@ int main(int argc, char** argv) {
                 monitor.grid().size.y(), monitor.grid().size.z(), monitor.grid().resolution);
 
     // The arm turns slowly about its first joint (0.15 rad/s) while the people walk by.
-    const double dt = 1.0 / 150.0;  // divides the 25 Hz laser and 30 Hz camera periods
+    const double dt = 1.0 / 150.0;    // divides the 25 Hz laser and 30 Hz camera periods
     const int steps_per_update = 10;  // 15 Hz updates
     Eigen::VectorXd command = Eigen::VectorXd::Zero(model->numJoints());
     command[model->jointIndex("lwr_joint_1")] = 0.15;
@@ -193,8 +198,9 @@ int main(int argc, char** argv) {
     MonitorSnapshot snap, last;
     MonitorDistance dist;
     std::vector<double> update_ms;
-    std::printf("   t [s]  update [ms]  distance [ms]  unknown  robot shadow  d_obstacles [m]  "
-                "d_incl_unknown [m]  true d_people [m]  sensors\n");
+    std::printf(
+        "   t [s]  update [ms]  distance [ms]  unknown  robot shadow  d_obstacles [m]  "
+        "d_incl_unknown [m]  true d_people [m]  sensors\n");
     for (int u = 0; u < updates; ++u) {
       testing::feed(world, monitor, dt, steps_per_update, command);
       const auto t0 = std::chrono::steady_clock::now();
@@ -229,26 +235,28 @@ int main(int argc, char** argv) {
                 update_ms[update_ms.size() / 2], update_ms.back());
 
     const VoxelObstacleModel& m = *last.model;
-    std::printf("last model (t = %.3f s): %zu occupied, %zu occluded, %zu free, %zu unknown, %zu "
-                "robot voxels\n",
-                last.stamp, m.count(VoxelLabel::kOccupied), m.count(VoxelLabel::kOccluded),
-                m.count(VoxelLabel::kFree), m.count(VoxelLabel::kUnknown), m.countRobot());
+    std::printf(
+        "last model (t = %.3f s): %zu occupied, %zu occluded, %zu free, %zu unknown, %zu "
+        "robot voxels\n",
+        last.stamp, m.count(VoxelLabel::kOccupied), m.count(VoxelLabel::kOccluded),
+        m.count(VoxelLabel::kFree), m.count(VoxelLabel::kUnknown), m.countRobot());
     m.writeBinary(outdir + "/obstacle_model.bt");
     onlyLabel(m, VoxelLabel::kOccupied).writeBinary(outdir + "/obstacle_occupied.bt");
     onlyLabel(m, VoxelLabel::kOccluded).writeBinary(outdir + "/obstacle_occluded.bt");
     if (monitor.distance(last, dist) != Status::kSuccess) dist.obstacles.minimum = LinkDistance{};
     char caption[200];
-    std::snprintf(caption, sizeof caption,
-                  "use case at t = %.2f s: fused obstacle model, minimum distance %.3f m (link %s)",
-                  last.stamp, dist.obstacles.minimum.distance,
-                  dist.obstacles.minimum.link >= 0
-                      ? model->links()[static_cast<std::size_t>(dist.obstacles.minimum.link)]
-                            .name.c_str()
-                      : "-");
+    std::snprintf(
+        caption, sizeof caption,
+        "use case at t = %.2f s: fused obstacle model, minimum distance %.3f m (link %s)",
+        last.stamp, dist.obstacles.minimum.distance,
+        dist.obstacles.minimum.link >= 0
+            ? model->links()[static_cast<std::size_t>(dist.obstacles.minimum.link)].name.c_str()
+            : "-");
     writeIsometricSvg(outdir + "/obstacle_model.svg", m, dist.obstacles.minimum, caption);
-    std::printf("wrote %s/obstacle_model.bt, obstacle_occupied.bt, obstacle_occluded.bt and "
-                "obstacle_model.svg\n",
-                outdir.c_str());
+    std::printf(
+        "wrote %s/obstacle_model.bt, obstacle_occupied.bt, obstacle_occluded.bt and "
+        "obstacle_model.svg\n",
+        outdir.c_str());
     return 0;
   } catch (const Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

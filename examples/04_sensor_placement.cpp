@@ -36,8 +36,8 @@ struct Candidate {
   Eigen::Vector3d aim_left;
 };
 
-constexpr double kDeck = 0.71;       // [m]
-constexpr double kMastGap = 0.05;    // mast top below the optical centre [m]
+constexpr double kDeck = 0.71;     // [m]
+constexpr double kMastGap = 0.05;  // mast top below the optical centre [m]
 
 std::string readFile(const std::string& path) {
   std::ifstream in(path);
@@ -54,8 +54,8 @@ void replaceAfter(std::string& xml, const std::string& anchor, const std::string
   SAFEMANIP_CHECK(a != std::string::npos, FileError, "omnirob_lwr4.urdf", "no '", anchor, "'");
   const std::size_t b = xml.find("<" + tag, a);
   const std::size_t e = b == std::string::npos ? b : xml.find("/>", b);
-  SAFEMANIP_CHECK(e != std::string::npos, FileError, "omnirob_lwr4.urdf", "no <", tag,
-                  "/> after '", anchor, "'");
+  SAFEMANIP_CHECK(e != std::string::npos, FileError, "omnirob_lwr4.urdf", "no <", tag, "/> after '",
+                  anchor, "'");
   xml.replace(b, e + 2 - b, element);
 }
 
@@ -83,9 +83,9 @@ std::string candidateUrdf(std::string xml, const Candidate& c) {
                  fmt("<origin xyz=\"%.0f %.0f %.4f\" rpy=\"0 0 0\"/>", 0.0, 0.0, mast / 2));
     replaceAfter(xml, "<collision name=\"kinect_mast_" + side + "\">", "cylinder",
                  fmt("<cylinder radius=\"%.3f\" length=\"%.4f\"/>", 0.025, mast, 0.0));
-    replaceAfter(xml, "<joint name=\"kinect_" + side + "_mount_joint\"", "origin",
-                 fmt("<origin xyz=\"0 0 %.4f\" rpy=\"0 %.12f %.12f\"/>", cam.z() - kDeck, pitch,
-                     yaw));
+    replaceAfter(
+        xml, "<joint name=\"kinect_" + side + "_mount_joint\"", "origin",
+        fmt("<origin xyz=\"0 0 %.4f\" rpy=\"0 %.12f %.12f\"/>", cam.z() - kDeck, pitch, yaw));
   }
   return xml;
 }
@@ -156,7 +156,8 @@ int main(int argc, char** argv) {
     };
 
     WorkspaceMonitorOptions mo;  // the monitor's default volume and resolution
-    const VoxelGridSpec grid = VoxelGridSpec::around(mo.volume_center, mo.volume_extent, mo.resolution);
+    const VoxelGridSpec grid =
+        VoxelGridSpec::around(mo.volume_center, mo.volume_extent, mo.resolution);
     // Regions of interest: the arm's reach (1.1 m around the shoulder, the platform excluded)
     // and the workspace in front of the platform.
     const Eigen::Vector3d shoulder(0.25, 0.0, kDeck + 0.3105);
@@ -169,14 +170,17 @@ int main(int argc, char** argv) {
         reach[v] = ((c - shoulder).norm() <= 1.1 && !platform) ? 1 : 0;
       }
     }
-    const Eigen::AlignedBox3d front(Eigen::Vector3d(0.5, -0.75, 0.0), Eigen::Vector3d(1.5, 0.75, 1.8));
+    const Eigen::AlignedBox3d front(Eigen::Vector3d(0.5, -0.75, 0.0),
+                                    Eigen::Vector3d(1.5, 0.75, 1.8));
 
-    std::printf("%d random arm configurations (seed %llu) + the neutral one; grid %d x %d x %d "
-                "voxels of %.2f m\n\n",
-                num_random, static_cast<unsigned long long>(seed), grid.size.x(), grid.size.y(),
-                grid.size.z(), grid.resolution);
-    std::printf("| candidate (left camera; the right one mirrored) | volume: seen / robot-occl. / "
-                "never | reach: seen / robot-occl. / never / seen always | front box: seen |\n");
+    std::printf(
+        "%d random arm configurations (seed %llu) + the neutral one; grid %d x %d x %d "
+        "voxels of %.2f m\n\n",
+        num_random, static_cast<unsigned long long>(seed), grid.size.x(), grid.size.y(),
+        grid.size.z(), grid.resolution);
+    std::printf(
+        "| candidate (left camera; the right one mirrored) | volume: seen / robot-occl. / "
+        "never | reach: seen / robot-occl. / never / seen always | front box: seen |\n");
     std::printf("|---|---|---|---|\n");
     std::vector<Result> results;
     std::size_t best = 0;
@@ -217,8 +221,8 @@ int main(int argc, char** argv) {
       Result r{acc->fractions(), acc->fractionsInMask(reach), acc->fractionsInBox(front)};
       std::printf("| %s | %.3f / %.3f / %.3f | %.3f / %.3f / %.3f / %.3f | %.3f |\n",
                   cand.name.c_str(), r.all.seen(), r.all.robotOccluded(), r.all.neverSeen(),
-                  r.reach.seen(), r.reach.robotOccluded(), r.reach.neverSeen(),
-                  r.reach.seen_always, r.front.seen());
+                  r.reach.seen(), r.reach.robotOccluded(), r.reach.neverSeen(), r.reach.seen_always,
+                  r.front.seen());
       std::fflush(stdout);
       results.push_back(r);
       if (ci == 0 || r.reach.seen() > results[best].reach.seen()) {
@@ -226,15 +230,17 @@ int main(int argc, char** argv) {
         best_acc = std::move(acc);
       }
     }
-    std::printf("\nbest (mean seen fraction of the arm's reach): %s\n", candidates[best].name.c_str());
+    std::printf("\nbest (mean seen fraction of the arm's reach): %s\n",
+                candidates[best].name.c_str());
     CoverageSvgOptions so;
     so.heights = {0.3, 0.8, 1.2, 1.6};
     so.title = "Kinect coverage: " + candidates[best].name;
     best_acc->writeSvgSlices(outdir + "/coverage_slices.svg", so);
     best_acc->writeBinary(outdir + "/coverage.bt", 1.0);
-    std::printf("wrote %s/coverage_slices.svg and %s/coverage.bt (free: seen in every "
-                "configuration, occupied: the rest)\n",
-                outdir.c_str(), outdir.c_str());
+    std::printf(
+        "wrote %s/coverage_slices.svg and %s/coverage.bt (free: seen in every "
+        "configuration, occupied: the rest)\n",
+        outdir.c_str(), outdir.c_str());
     return 0;
   } catch (const Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -150,10 +150,10 @@ CoverageFractions CoverageAccumulator::fractions() const noexcept {
   return computeFractions(grid_, num_configurations_, counts_, [](std::size_t) { return true; });
 }
 
-CoverageFractions CoverageAccumulator::fractionsInBox(const Eigen::AlignedBox3d& box) const noexcept {
-  return computeFractions(grid_, num_configurations_, counts_, [&](std::size_t v) {
-    return box.contains(centerOf(grid_, v));
-  });
+CoverageFractions CoverageAccumulator::fractionsInBox(
+    const Eigen::AlignedBox3d& box) const noexcept {
+  return computeFractions(grid_, num_configurations_, counts_,
+                          [&](std::size_t v) { return box.contains(centerOf(grid_, v)); });
 }
 
 CoverageFractions CoverageAccumulator::fractionsInSphere(const Eigen::Vector3d& center,
@@ -199,8 +199,8 @@ void CoverageAccumulator::writeSvgSlices(const std::string& path,
     SAFEMANIP_CHECK(std::isfinite(h) && h >= z_lo && h < z_hi, InvalidArgumentError,
                     "CoverageAccumulator::writeSvgSlices(", path, "): height ", h,
                     " m is outside the grid's z range [", z_lo, ", ", z_hi, ") m");
-    const int k = std::min(grid_.size.z() - 1,
-                           static_cast<int>(std::floor((h - z_lo) / grid_.resolution)));
+    const int k =
+        std::min(grid_.size.z() - 1, static_cast<int>(std::floor((h - z_lo) / grid_.resolution)));
     layers.push_back(k);
   }
 
@@ -213,12 +213,12 @@ void CoverageAccumulator::writeSvgSlices(const std::string& path,
   const double panel_w = px * nx, panel_h = px * ny;
   const double margin = 20.0, label_h = 18.0, title_h = options.title.empty() ? 0.0 : 24.0;
   const double legend_h = 22.0;
-  const auto cols = static_cast<std::size_t>(
-      std::max<std::size_t>(1, std::min<std::size_t>(layers.size(), 4)));
+  const auto cols =
+      static_cast<std::size_t>(std::max<std::size_t>(1, std::min<std::size_t>(layers.size(), 4)));
   const std::size_t rows = (layers.size() + cols - 1) / cols;
   const double width = margin + static_cast<double>(cols) * (panel_w + margin);
-  const double height = title_h + legend_h + margin +
-                        static_cast<double>(rows) * (panel_h + label_h + margin);
+  const double height =
+      title_h + legend_h + margin + static_cast<double>(rows) * (panel_h + label_h + margin);
   const std::size_t nc = std::max<std::size_t>(1, num_configurations_);
 
   char buf[256];
@@ -247,8 +247,8 @@ void CoverageAccumulator::writeSvgSlices(const std::string& path,
       out << buf;
       x += 140.0;
     }
-    std::snprintf(buf, sizeof buf, "<text x=\"%.1f\" y=\"%.1f\">(%zu configurations)</text>\n",
-                  x, y0 + 14.5, num_configurations_);
+    std::snprintf(buf, sizeof buf, "<text x=\"%.1f\" y=\"%.1f\">(%zu configurations)</text>\n", x,
+                  y0 + 14.5, num_configurations_);
     out << buf;
     y0 += legend_h;
   }
@@ -305,8 +305,8 @@ std::unique_ptr<octomap::OcTree> CoverageAccumulator::toOcTree(double min_seen_f
   const std::size_t n = grid_.numVoxels();
   for (std::size_t v = 0; v < n; ++v) {
     // With no configuration nothing was seen: every voxel is uncovered.
-    const bool covered = num_configurations_ > 0 &&
-                         static_cast<double>(counts_[0][v]) >= needed && counts_[0][v] > 0;
+    const bool covered = num_configurations_ > 0 && static_cast<double>(counts_[0][v]) >= needed &&
+                         counts_[0][v] > 0;
     const Eigen::Vector3d c = centerOf(grid_, v);
     tree->setNodeValue(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()),
                                         static_cast<float>(c.z())),

@@ -1,8 +1,10 @@
 // Sensor-placement coverage: the accumulator's classes and fractions on hand-made voxel sets
-// (exact counts worked out by hand below), the SVG and .bt writers read back, bad paths.
+// (exact counts worked out by hand below), the SVG and .bt writers read back, bad paths, and a
+// simulated Kinect whose coverage must stay inside its viewing frustum.
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,9 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "common/sim_monitoring.hpp"
 #include "common/test_helpers.hpp"
 #include "safemanip/core/error.hpp"
+#include "safemanip/core/resources.hpp"
 #include "safemanip/monitoring/coverage.hpp"
+#include "safemanip/sim/sim_world.hpp"
 
 namespace safemanip {
 namespace {
@@ -127,7 +132,7 @@ TEST(Coverage, ClassesAndFractionsOfHandMadeSets) {
   // Dominant classes; ties go to the less covered class.
   EXPECT_EQ(acc.dominantClass(0), CoverageClass::kSeen);
   EXPECT_EQ(acc.dominantClass(1), CoverageClass::kObstacleOccluded);  // 1 : 1 : 1 : 0
-  EXPECT_EQ(acc.dominantClass(8), CoverageClass::kNeverSeen);  // seen, robot, never
+  EXPECT_EQ(acc.dominantClass(8), CoverageClass::kNeverSeen);         // seen, robot, never
   EXPECT_EQ(acc.dominantClass(3), CoverageClass::kNeverSeen);
   EXPECT_EQ(acc.dominantClass(100), CoverageClass::kNeverSeen);
 }
@@ -137,8 +142,8 @@ TEST(Coverage, RegionsOfInterest) {
   // Box over i in {0, 1}, all j, k = 0: voxels 0, 1, 4, 5, 8, 9.
   //  1: seen 0, 1, 4, 5; robot 8, 9.  2: robot 0, 1; never 4, 5, 8, 9.
   //  3: seen 0, 4, 8; obstacle 1; never 5, 9.
-  const CoverageFractions b =
-      h.acc.fractionsInBox(Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1.5, 0.5)));
+  const CoverageFractions b = h.acc.fractionsInBox(
+      Eigen::AlignedBox3d(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 1.5, 0.5)));
   EXPECT_EQ(b.num_voxels, 6u);
   EXPECT_DOUBLE_EQ(b.seen(), 7.0 / 18.0);
   EXPECT_DOUBLE_EQ(b.robotOccluded(), 4.0 / 18.0);
@@ -213,9 +218,9 @@ TEST(Coverage, SvgSlicesHaveOneCellPerVoxelInTheDominantColour) {
   const auto cells = [&](const char* colour) {
     return countMatches(svg, std::regex(std::string("class=\"cell\"[^>]*fill=\"") + colour + "\""));
   };
-  EXPECT_EQ(cells("#2ca02c"), 4u);  // seen
-  EXPECT_EQ(cells("#ff9a2e"), 1u);  // obstacle-occluded
-  EXPECT_EQ(cells("#ff8fb1"), 0u);  // robot-occluded
+  EXPECT_EQ(cells("#2ca02c"), 4u);   // seen
+  EXPECT_EQ(cells("#ff9a2e"), 1u);   // obstacle-occluded
+  EXPECT_EQ(cells("#ff8fb1"), 0u);   // robot-occluded
   EXPECT_EQ(cells("#404040"), 19u);  // never seen
 
   // Three slices of the same layer: 36 cells.
@@ -225,7 +230,8 @@ TEST(Coverage, SvgSlicesHaveOneCellPerVoxelInTheDominantColour) {
   std::remove(path.c_str());
 
   o.heights = {1.0};  // the grid ends at z = 1.0
-  EXPECT_THROW_WITH(h.acc.writeSvgSlices(path, o), InvalidArgumentError, std::string("height 1"), path);
+  EXPECT_THROW_WITH(h.acc.writeSvgSlices(path, o), InvalidArgumentError, std::string("height 1"),
+                    path);
   o.heights = {};
   EXPECT_THROW_WITH(h.acc.writeSvgSlices(path, o), InvalidArgumentError, "no slice heights");
 }
@@ -287,6 +293,92 @@ TEST(Coverage, BadOutputPathThrowsFileErrorNamingTheFile) {
     h.acc.writeBinary(bt);
   } catch (const FileError& e) {
     EXPECT_EQ(e.file(), bt);
+  }
+}
+
+// One simulated Kinect in the empty room, two arm configurations: a voxel counts as seen only
+// where the camera's frustum (57 x 43 deg, up to its maximum range) holds the whole voxel, a
+// voxel wholly outside the frustum is never seen, and the voxel inside the arm is never seen.
+TEST(Coverage, SimulatedKinectCoverageStaysInsideItsFrustum) {
+  sim::Scene scene = sim::loadScene(resourcePath("scenes/empty_room.yaml"));
+  std::vector<sim::SensorSpec> kept;
+  for (const sim::SensorSpec& s : scene.sensors) {
+    if (s.id == "kinect_left") kept.push_back(s);
+  }
+  ASSERT_EQ(kept.size(), 1u);
+  scene.sensors = kept;
+  sim::SimWorld world(scene);
+  const RobotModel& model = world.model();
+  std::vector<Eigen::VectorXd> configs(2, model.neutralConfiguration());
+  configs[1][model.jointIndex("lwr_joint_2")] = 0.9;  // the arm leans forward over the floor
+  configs[1][model.jointIndex("lwr_joint_4")] = -0.6;
+  const std::vector<sim::LabelledFrame> frames =
+      world.renderForConfigurations("kinect_left", configs);
+  ASSERT_EQ(frames.size(), 2u);
+
+  const VoxelGridSpec grid =
+      VoxelGridSpec::around(Eigen::Vector3d(0.5, 0, 1.0), Eigen::Vector3d(3.0, 3.0, 2.0), 0.1);
+  SensorProcessor processor(model, grid, testing::monitoredSensorFor(kept[0]).processing);
+  SensorVoxelSets sets(grid);
+  KinematicsData data = model.makeData();
+  const VoxelObstacleModel probe(grid);
+  const int arm_link = model.linkIndex("lwr_link_3");
+  for (std::size_t c = 0; c < configs.size(); ++c) {
+    SCOPED_TRACE("configuration " + std::to_string(c));
+    CoverageAccumulator acc(grid);
+    ASSERT_EQ(model.forwardKinematics(configs[c], data), Status::kSuccess);
+    const auto& image = std::get<DepthImage>(frames[c].frame);
+    ASSERT_EQ(processor.process(frames[c].frame, data, nullptr, image.header.world_T_sensor,
+                                Eigen::Isometry3d::Identity(), sets),
+              Status::kSuccess);
+    ASSERT_EQ(acc.addConfiguration({&sets}), Status::kSuccess);
+    const Eigen::Isometry3d sensor_T_world = image.header.world_T_sensor.inverse();
+    const CameraIntrinsics& k = image.intrinsics;
+    // The frustum's five half-spaces n . p <= b in the optical frame: the four image edges (the
+    // pixel areas span u in [-1/2, width - 1/2], v in [-1/2, height - 1/2]; the principal point
+    // need not be centred) and the maximum range. (Not the minimum range: a valid return beyond
+    // it proves the ray free in front of it too, as an obstacle there would have blanked the
+    // pixel.) A voxel is wholly inside iff every plane's signed distance of its centre plus the
+    // box's support (resolution / 2 times the 1-norm of the unit normal in grid axes) is <= 0,
+    // and wholly outside iff some distance minus that support is > 0.
+    const double x_lo = (-0.5 - k.cx) / k.fx, x_hi = (k.width - 0.5 - k.cx) / k.fx;
+    const double y_lo = (-0.5 - k.cy) / k.fy, y_hi = (k.height - 0.5 - k.cy) / k.fy;
+    const Eigen::Vector3d normals[5] = {
+        Eigen::Vector3d(1, 0, -x_hi).normalized(), Eigen::Vector3d(-1, 0, x_lo).normalized(),
+        Eigen::Vector3d(0, 1, -y_hi).normalized(), Eigen::Vector3d(0, -1, y_lo).normalized(),
+        Eigen::Vector3d(0, 0, 1)};
+    const double offsets[5] = {0, 0, 0, 0, image.range_max};
+    double support[5];
+    for (int q = 0; q < 5; ++q) {
+      support[q] =
+          0.5 * grid.resolution * (image.header.world_T_sensor.linear() * normals[q]).lpNorm<1>();
+    }
+    std::size_t seen = 0;
+    for (std::size_t v = 0; v < grid.numVoxels(); ++v) {
+      const Eigen::Vector3d centre = probe.voxelCenter(probe.voxelIndex(v));
+      const Eigen::Vector3d p = sensor_T_world * centre;
+      const double slack = 1e-6;  // rounding [m]
+      bool inside = true, outside = false;
+      for (int q = 0; q < 5; ++q) {
+        const double d = normals[q].dot(p) - offsets[q];
+        inside = inside && d + support[q] <= slack;
+        outside = outside || d - support[q] > slack;
+      }
+      if (acc.count(CoverageClass::kSeen, v) > 0) {
+        ++seen;
+        EXPECT_TRUE(inside) << "seen voxel " << centre.transpose();
+      }
+      if (outside) {
+        EXPECT_EQ(acc.count(CoverageClass::kNeverSeen, v), 1u)
+            << "voxel " << centre.transpose() << " is " << toString(acc.dominantClass(v));
+      }
+    }
+    // The frustum holds a good part of the grid: the camera sees the room in front of it.
+    EXPECT_GT(seen, grid.numVoxels() / 50);
+    // The voxel at the origin of lwr_link_3 (inside the upper-arm capsule) is never seen free.
+    Eigen::Vector3i arm_voxel;
+    ASSERT_TRUE(probe.voxelIndex(model.framePose(data, arm_link).translation(), arm_voxel));
+    EXPECT_EQ(acc.count(CoverageClass::kSeen, probe.linearIndex(arm_voxel)), 0u);
   }
 }
 

@@ -82,10 +82,11 @@ struct CoverageSvgOptions {
 ///
 /// Encoding of the .bt export (toOcTree, writeBinary): a binary OctoMap keeps only occupied and
 /// free leaves, so a voxel seen in at least `min_seen_fraction` of the configurations (and in at
-/// least one) becomes a free leaf and every other voxel of the grid an occupied leaf: in octovis the occupied voxels
-/// are the space the sensors do not cover reliably (never seen, or occluded by the robot or by
-/// obstacles). Each leaf sits at its voxel's centre; with a grid origin that is a multiple of the
-/// resolution (VoxelGridSpec::around) the OctoMap voxels are exactly the grid's voxels.
+/// least one) becomes a free leaf and every other voxel of the grid an occupied leaf: in octovis
+/// the occupied voxels are the space the sensors do not cover reliably (never seen, or occluded by
+/// the robot or by obstacles). Each leaf sits at its voxel's centre; with a grid origin that is a
+/// multiple of the resolution (VoxelGridSpec::around) the OctoMap voxels are exactly the grid's
+/// voxels.
 class CoverageAccumulator {
  public:
   /// @throws InvalidArgumentError (see VoxelGridSpec::validate).
