@@ -51,7 +51,8 @@
 // fields count space as obstacle, so its distance there is 0; the agreement is taken over the
 // arm (LinkGroup::kManipulator).
 //
-// Latency (BM_MonitorLatency_PaperSensors_RealTime/threads): the frames replayed in real time
+// Latency (BM_MonitorLatency_PaperSensors_RealTime/threads, and _CpuTimeline: the same replay on a
+// virtual clock advanced by the CPU time of each update): the frames replayed in real time
 // (frame i is delivered at wall time w0 + t_i for its stamp t_i), every arrival triggers an
 // update, frames arriving during an update are added before the next one. The latency of frame
 // i is w_publish - (w0 + t_i) for the first snapshot that includes it, i.e. the wall time from
@@ -638,7 +639,11 @@ BENCHMARK(BM_FclOctreeDistance_SameModel)->Arg(0)->Arg(1)->UseManualTime()->Iter
 
 // ---- latency ------------------------------------------------------------------------------------
 
-void BM_MonitorLatency_PaperSensors_RealTime(benchmark::State& state) {
+// The replay of the recorded frames (see the file comment). With `cpu_timeline` the wall clock
+// is replaced by a virtual one that advances by the process CPU time of each addFrame + update
+// and jumps to the next arrival when idle: the latency on an otherwise idle core, unaffected by
+// other jobs on the machine (one thread only).
+void monitorLatency(benchmark::State& state, int threads, bool cpu_timeline) {
   constexpr int kLaps = 3;  // replays of the recorded second
   Recording& rec = recording();
   struct Event {
@@ -656,12 +661,13 @@ void BM_MonitorLatency_PaperSensors_RealTime(benchmark::State& state) {
   std::stable_sort(events.begin(), events.end(),
                    [](const Event& a, const Event& b) { return a.stamp < b.stamp; });
   const double t_first = events.front().stamp;
+  const auto arrival_ms = [&](const Event& ev) { return (ev.stamp - t_first) * 1e3; };
   for (auto _ : state) {
     MonitorRig rig({{kLaserFront, "laser_front", 0, 0},
                     {kLaserRear, "laser_rear", 0, 0},
                     {kKinectLeft, "kinect_left", 0, 0},
                     {kKinectRight, "kinect_right", 0, 0}},
-                   static_cast<int>(state.range(0)));
+                   threads);
     // Warm-up on the first lap's frames (sizes the buffers), not timed; the replay's stamps
     // follow on the monitor's clock.
     const double warm_shift = rig.t + 1.0 - t_first;
@@ -679,15 +685,20 @@ void BM_MonitorLatency_PaperSensors_RealTime(benchmark::State& state) {
     std::vector<double> latency_ms, update_ms, age_ms;
     std::size_t updates = 0, e = 0, rejected = 0, dropped = 0;
     const Clock::time_point w0 = Clock::now() + std::chrono::milliseconds(20);
-    const auto arrival = [&](const Event& ev) {
-      return w0 + std::chrono::duration_cast<Clock::duration>(
-                      std::chrono::duration<double>(ev.stamp - t_first));
-    };
+    double virtual_ms = 0.0;
+    const auto now_ms = [&] { return cpu_timeline ? virtual_ms : msBetween(w0, Clock::now()); };
     while (e < events.size()) {
-      std::this_thread::sleep_until(arrival(events[e]));
-      const Clock::time_point now = Clock::now();
+      const double next = arrival_ms(events[e]);
+      if (cpu_timeline) {
+        virtual_ms = std::max(virtual_ms, next);
+      } else {
+        std::this_thread::sleep_until(w0 + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double, std::milli>(next)));
+      }
+      const double now = now_ms();
+      const double c0 = processCpuMs();
       const std::size_t batch = e;
-      while (e < events.size() && arrival(events[e]) <= now) {
+      while (e < events.size() && arrival_ms(events[e]) <= now) {
         const Event& ev = events[e];
         rig.monitor->pushJointState(ev.stamp + shift, rec.q);  // equal stamps: rejected, harmless
         if (rig.add(rec.frames[ev.slot][ev.index], kPaperSensors[ev.slot], ev.stamp + shift) !=
@@ -696,28 +707,33 @@ void BM_MonitorLatency_PaperSensors_RealTime(benchmark::State& state) {
         }
         ++e;
       }
-      const Clock::time_point u0 = Clock::now();
+      const double u0 = now_ms();
+      const double uc0 = processCpuMs();
       const Status s = rig.monitor->update(rig.snapshot);
-      const Clock::time_point published = Clock::now();
+      const double uc1 = processCpuMs();
+      if (cpu_timeline) virtual_ms += uc1 - c0;
+      const double published = now_ms();
       if (s != Status::kSuccess) {
         state.SkipWithError("update failed");
         return;
       }
       ++updates;
-      update_ms.push_back(msBetween(u0, published));
+      update_ms.push_back(cpu_timeline ? uc1 - uc0 : published - u0);
       for (std::size_t j = batch; j < e; ++j) {
         // A frame followed by a newer one of its sensor in the same batch was never fused.
         bool superseded = false;
-        for (std::size_t later = j + 1; later < e; ++later) superseded |= events[later].slot == events[j].slot;
+        for (std::size_t later = j + 1; later < e; ++later) {
+          superseded = superseded || events[later].slot == events[j].slot;
+        }
         if (superseded) {
           ++dropped;
           continue;
         }
-        latency_ms.push_back(msBetween(arrival(events[j]), published));
+        latency_ms.push_back(published - arrival_ms(events[j]));
         age_ms.push_back((rig.snapshot.stamp - (events[j].stamp + shift)) * 1e3);
       }
     }
-    state.SetIterationTime(msBetween(w0, Clock::now()) * 1e-3);
+    state.SetIterationTime(now_ms() * 1e-3);
     reportPercentiles(state, latency_ms, "latency_ms");
     reportPercentiles(state, update_ms, "update_ms");
     reportPercentiles(state, age_ms, "age_at_fusion_ms");
@@ -728,7 +744,16 @@ void BM_MonitorLatency_PaperSensors_RealTime(benchmark::State& state) {
     state.counters["rejected"] = static_cast<double>(rejected);
   }
 }
+
+void BM_MonitorLatency_PaperSensors_RealTime(benchmark::State& state) {
+  monitorLatency(state, static_cast<int>(state.range(0)), false);
+}
 BENCHMARK(BM_MonitorLatency_PaperSensors_RealTime)->ArgName("threads")->Arg(1)->Arg(2)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_MonitorLatency_PaperSensors_CpuTimeline(benchmark::State& state) {
+  monitorLatency(state, 1, true);
+}
+BENCHMARK(BM_MonitorLatency_PaperSensors_CpuTimeline)->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
