@@ -38,6 +38,9 @@ struct Candidate {
 
 constexpr double kDeck = 0.71;     // [m]
 constexpr double kMastGap = 0.05;  // mast top below the optical centre [m]
+// Highest optical centre a candidate may choose [m]: with the camera bodies the robot stays
+// below about 1.85 m and passes doors of 2 m. Taller candidates are reported but not chosen.
+constexpr double kMaxCameraHeight = 1.80;
 
 std::string readFile(const std::string& path) {
   std::ifstream in(path);
@@ -124,6 +127,10 @@ struct Result {
   CoverageFractions all, reach, front;
 };
 
+// What the choice maximizes: the mean seen fraction of the arm's reach (all around the robot,
+// for the distance supervision) and of the workspace in front (where the arm works).
+double score(const Result& r) { return 0.5 * (r.reach.seen() + r.front.seen()); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -152,7 +159,11 @@ int main(int argc, char** argv) {
         {"rear masts 1.60 m, flatter: aim (1.4, 0, 1.1)", rear, {1.4, 0.0, 1.1}},
         {"rear masts 1.60 m, crossed: aim (1.0, -0.5, 0.9)", rear, {1.0, -0.5, 0.9}},
         {"rear masts 1.60 m, diverging: aim (1.0, 0.6, 0.9)", rear, {1.0, 0.6, 0.9}},
+        {"rear masts 1.80 m, aim (1.0, 0, 0.7)", {-0.40, 0.30, 1.80}, {1.0, 0.0, 0.7}},
+        {"rear masts 1.80 m, crossed: aim (1.0, -0.5, 0.8)", {-0.40, 0.30, 1.80}, {1.0, -0.5, 0.8}},
+        {"rear masts 1.80 m, diverging: aim (1.0, 0.5, 0.9)", {-0.40, 0.30, 1.80}, {1.0, 0.5, 0.9}},
         {"rear masts 1.80 m, diverging: aim (1.0, 0.5, 0.7)", {-0.40, 0.30, 1.80}, {1.0, 0.5, 0.7}},
+        {"rear masts 1.80 m, diverging: aim (1.2, 0.7, 0.7)", {-0.40, 0.30, 1.80}, {1.2, 0.7, 0.7}},
     };
 
     WorkspaceMonitorOptions mo;  // the monitor's default volume and resolution
@@ -180,8 +191,8 @@ int main(int argc, char** argv) {
         grid.size.z(), grid.resolution);
     std::printf(
         "| candidate (left camera; the right one mirrored) | volume: seen / robot-occl. / "
-        "never | reach: seen / robot-occl. / never / seen always | front box: seen |\n");
-    std::printf("|---|---|---|---|\n");
+        "never | reach: seen / robot-occl. / never / seen always | front box: seen | score |\n");
+    std::printf("|---|---|---|---|---|\n");
     std::vector<Result> results;
     std::size_t best = 0;
     std::unique_ptr<CoverageAccumulator> best_acc;
@@ -219,19 +230,24 @@ int main(int argc, char** argv) {
         acc->addConfiguration(in);
       }
       Result r{acc->fractions(), acc->fractionsInMask(reach), acc->fractionsInBox(front)};
-      std::printf("| %s | %.3f / %.3f / %.3f | %.3f / %.3f / %.3f / %.3f | %.3f |\n",
-                  cand.name.c_str(), r.all.seen(), r.all.robotOccluded(), r.all.neverSeen(),
-                  r.reach.seen(), r.reach.robotOccluded(), r.reach.neverSeen(), r.reach.seen_always,
-                  r.front.seen());
+      std::printf("| %s%s | %.3f / %.3f / %.3f | %.3f / %.3f / %.3f / %.3f | %.3f | %.3f |\n",
+                  cand.name.c_str(),
+                  cand.camera_left.z() <= kMaxCameraHeight + 1e-9 ? "" : " (too tall)",
+                  r.all.seen(), r.all.robotOccluded(), r.all.neverSeen(), r.reach.seen(),
+                  r.reach.robotOccluded(), r.reach.neverSeen(), r.reach.seen_always, r.front.seen(),
+                  score(r));
       std::fflush(stdout);
       results.push_back(r);
-      if (ci == 0 || r.reach.seen() > results[best].reach.seen()) {
+      const bool eligible = cand.camera_left.z() <= kMaxCameraHeight + 1e-9;
+      if (ci == 0 || (eligible && score(r) > score(results[best]))) {
         best = ci;
         best_acc = std::move(acc);
       }
     }
-    std::printf("\nbest (mean seen fraction of the arm's reach): %s\n",
-                candidates[best].name.c_str());
+    std::printf(
+        "\nbest (score: mean of the seen fractions of the reach and the front box; cameras "
+        "at most %.2f m high): %s\n",
+        kMaxCameraHeight, candidates[best].name.c_str());
     CoverageSvgOptions so;
     so.heights = {0.3, 0.8, 1.2, 1.6};
     so.title = "Kinect coverage: " + candidates[best].name;
