@@ -545,14 +545,24 @@ TEST(Demonstrator, LasersAtOppositeCornersSeeAllAround) {
 TEST(Demonstrator, KinectsSeeTheWorkspaceInFrontBeyondMinimumRange) {
   const auto m = loadOmniRob();
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(10);
-  const Eigen::Vector3d target(1.0, 0.0, 0.9);
   const double half_h = deg(57.0 / 2), half_v = deg(43.0 / 2), min_range = 0.8;
   const Eigen::Vector3d arm_base = linkPose(*m, zero, "lwr_link_0").translation();
   const Eigen::Vector3d shoulder = linkPose(*m, zero, "lwr_link_2").translation();
+  // A table top in front of the robot (x 0.7 .. 1.3 m, y -0.5 .. 0.5 m, z 0.75 m): every point
+  // in the 57 x 43 deg field of at least one camera (the poses diverge to cover more, see the
+  // coverage study in docs/benchmarks.md) and beyond the 0.8 m minimum range of both.
+  std::vector<Eigen::Vector3d> table;
+  for (const double x : {0.7, 1.0, 1.3}) {
+    for (const double y : {-0.5, 0.0, 0.5}) table.emplace_back(x, y, 0.75);
+  }
+  std::vector<int> seen_by(table.size(), 0);
   for (const char* name : {"kinect_left", "kinect_right"}) {
     SCOPED_TRACE(name);
     const Eigen::Isometry3d cam = linkPose(*m, zero, name);
     const Eigen::Matrix3d R = cam.linear();
+    // Each camera aims at (1.0, +-0.5, 0.9) on its own side.
+    const double side = cam.translation().y() > 0.0 ? 1.0 : -1.0;
+    const Eigen::Vector3d target(1.0, 0.5 * side, 0.9);
     // Optical frame: right-handed, z toward the aim point, x horizontal (no roll), y down.
     EXPECT_LT(maxAbsDiff(R.col(0).cross(R.col(1)), R.col(2)), 1e-12);
     EXPECT_LT(maxAbsDiff(R.col(2), (target - cam.translation()).normalized()), 1e-9);
@@ -561,21 +571,21 @@ TEST(Demonstrator, KinectsSeeTheWorkspaceInFrontBeyondMinimumRange) {
     // On a mast above the rear part of the deck.
     EXPECT_LT(cam.translation().x(), 0.0);
     EXPECT_GT(cam.translation().z(), 1.0);
-    // A table top in front of the robot (x 0.7 .. 1.3 m, y -0.5 .. 0.5 m, z 0.75 m) and the
-    // arm's shoulder are in the 57 x 43 deg field and beyond the 0.8 m minimum range. (The arm
-    // itself may come closer: straight up, its elbow is 0.74 m from the cameras.)
+    // The arm's base and shoulder are beyond the minimum range. (The arm itself may come
+    // closer: straight up, its elbow is 0.74 m from the cameras.)
     EXPECT_GT((cam.translation() - arm_base).norm(), min_range);
-    std::vector<Eigen::Vector3d> points = {target, shoulder};
-    for (const double x : {0.7, 1.0, 1.3}) {
-      for (const double y : {-0.5, 0.0, 0.5}) points.emplace_back(x, y, 0.75);
+    EXPECT_GT((cam.translation() - shoulder).norm(), min_range);
+    for (std::size_t k = 0; k < table.size(); ++k) {
+      const Eigen::Vector3d c = cam.inverse() * table[k];
+      EXPECT_GT(c.norm(), min_range) << table[k].transpose();
+      if (c.z() > 0.0 && std::abs(std::atan2(c.x(), c.z())) <= half_h &&
+          std::abs(std::atan2(c.y(), c.z())) <= half_v) {
+        ++seen_by[k];
+      }
     }
-    for (const Eigen::Vector3d& p : points) {
-      const Eigen::Vector3d c = cam.inverse() * p;
-      EXPECT_GT(c.norm(), min_range) << p.transpose();
-      EXPECT_GT(c.z(), 0.0) << p.transpose();
-      EXPECT_LE(std::abs(std::atan2(c.x(), c.z())), half_h) << p.transpose();
-      EXPECT_LE(std::abs(std::atan2(c.y(), c.z())), half_v) << p.transpose();
-    }
+  }
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    EXPECT_GE(seen_by[k], 1) << "table point " << table[k].transpose() << " is in no field";
   }
   // Left and right as named.
   EXPECT_GT(linkPose(*m, zero, "kinect_left").translation().y(), 0.0);

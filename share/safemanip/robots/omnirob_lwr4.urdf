@@ -60,9 +60,12 @@
     together see all 360 deg around the platform.
   - kinect_left, kinect_right: two Kinect depth cameras (sourced: two Kinects observe the arm's
     surroundings; their mounting poses are not published, so these are estimated) on masts at the
-    rear corners of the deck, 1.60 m above the floor, both looking at the point (1.0, 0, 0.9) m of
-    omnirob_base_link in front of the robot, the arm's working area over a table. The arm base
-    is 1.14 m and the shoulder 0.92 m from each camera, beyond the Kinect's 0.8 m minimum range.
+    rear corners of the deck, 1.80 m above the floor, the left one looking at the point
+    (1.0, 0.5, 0.9) m of omnirob_base_link and the right one at (1.0, -0.5, 0.9) m, in front of
+    the robot over the arm's working area (chosen by the coverage study of example
+    04_sensor_placement among heights, tilts and yaws, docs/benchmarks.md; cameras kept at most
+    1.80 m high). The arm base is 1.30 m and the shoulder 1.06 m from each camera, beyond the
+    Kinect's 0.8 m minimum range.
     The masts (cylinders r 0.025 m) and the camera bodies (boxes 0.07 x 0.28 x 0.08 m behind the
     optical centre) are estimated.
   - hand_camera: PMD CamBoard nano (sourced: a depth camera near the TCP) on the side of the
@@ -98,7 +101,7 @@
   <link name="laser_rear"/>
 
   <!-- Kinect masts on the deck (z = 0.71) at the rear corners; the masts end 5 cm below the
-       camera mount at 1.60 m. -->
+       camera mount at 1.80 m. -->
   <joint name="kinect_mast_left_joint" type="fixed">
     <parent link="omnirob_base_link"/>
     <child link="kinect_mast_left"/>
@@ -106,20 +109,20 @@
   </joint>
   <link name="kinect_mast_left">
     <collision name="kinect_mast_left">
-      <origin xyz="0 0 0.42" rpy="0 0 0"/>
+      <origin xyz="0 0 0.52" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.025" length="0.84"/>
+        <cylinder radius="0.025" length="1.04"/>
       </geometry>
     </collision>
   </link>
 
   <!-- Camera body frame (x forward along the viewing direction, z up in the image): yaw and
-       pitch aim it from (-0.40, 0.30, 1.60) at (1.0, 0, 0.9): yaw = atan2(-0.30, 1.40),
-       pitch = atan2(0.70, hypot(1.40, 0.30)). -->
+       pitch aim it from (-0.40, 0.30, 1.80) at (1.0, 0.5, 0.9): yaw = atan2(0.20, 1.40),
+       pitch = atan2(0.90, hypot(1.40, 0.20)). The right camera is the mirror image. -->
   <joint name="kinect_left_mount_joint" type="fixed">
     <parent link="kinect_mast_left"/>
     <child link="kinect_left_mount"/>
-    <origin xyz="0 0 0.89" rpy="0 0.45472921668312 -0.211093333222747"/>
+    <origin xyz="0 0 1.09" rpy="0 0.5667523258378888 0.14189705460416394"/>
   </joint>
   <link name="kinect_left_mount">
     <collision name="kinect_left_body">
@@ -145,9 +148,9 @@
   </joint>
   <link name="kinect_mast_right">
     <collision name="kinect_mast_right">
-      <origin xyz="0 0 0.42" rpy="0 0 0"/>
+      <origin xyz="0 0 0.52" rpy="0 0 0"/>
       <geometry>
-        <cylinder radius="0.025" length="0.84"/>
+        <cylinder radius="0.025" length="1.04"/>
       </geometry>
     </collision>
   </link>
@@ -155,7 +158,7 @@
   <joint name="kinect_right_mount_joint" type="fixed">
     <parent link="kinect_mast_right"/>
     <child link="kinect_right_mount"/>
-    <origin xyz="0 0 0.89" rpy="0 0.45472921668312 0.211093333222747"/>
+    <origin xyz="0 0 1.09" rpy="0 0.5667523258378888 -0.14189705460416394"/>
   </joint>
   <link name="kinect_right_mount">
     <collision name="kinect_right_body">
