@@ -199,8 +199,8 @@ int main(int argc, char** argv) {
     MonitorDistance dist;
     std::vector<double> update_ms;
     std::printf(
-        "   t [s]  update [ms]  distance [ms]  unknown  robot shadow  d_obstacles [m]  "
-        "d_incl_unknown [m]  true d_people [m]  sensors\n");
+        "   t [s]  update [ms]  distance [ms]  unknown  robot shadow  d_arm [m]  "
+        "d_arm_incl_unknown [m]  true d_people [m]  sensors\n");
     for (int u = 0; u < updates; ++u) {
       testing::feed(world, monitor, dt, steps_per_update, command);
       const auto t0 = std::chrono::steady_clock::now();
@@ -219,11 +219,14 @@ int main(int argc, char** argv) {
       for (const sim::BodyTruth& b : world.truth().bodies) {
         if (b.is_person) true_people = std::min(true_people, b.robot_distance);
       }
-      std::printf("%8.3f  %11.2f  %13.2f  %7.3f  %12.3f  %15.3f  %18.3f  %17.3f %s\n", snap.stamp,
-                  ms_update, ms_dist, snap.unknown_fraction, snap.robot_shadow_fraction,
-                  sd == Status::kSuccess ? dist.obstacles.minimum.distance : NAN,
-                  sd == Status::kSuccess ? dist.including_unknown.minimum.distance : NAN,
-                  true_people, health(snap).c_str());
+      // The arm's (manipulator links') distances: the platform stands on the floor, whose
+      // voxels are obstacles, so its own distance is 0.
+      std::printf(
+          "%8.3f  %11.2f  %13.2f  %7.3f  %12.3f  %9.3f  %22.3f  %17.3f %s\n", snap.stamp, ms_update,
+          ms_dist, snap.unknown_fraction, snap.robot_shadow_fraction,
+          sd == Status::kSuccess ? dist.obstacles.manipulator_minimum.distance : NAN,
+          sd == Status::kSuccess ? dist.including_unknown.manipulator_minimum.distance : NAN,
+          true_people, health(snap).c_str());
       last = snap;
     }
     if (!last.model) {
@@ -243,16 +246,17 @@ int main(int argc, char** argv) {
     m.writeBinary(outdir + "/obstacle_model.bt");
     onlyLabel(m, VoxelLabel::kOccupied).writeBinary(outdir + "/obstacle_occupied.bt");
     onlyLabel(m, VoxelLabel::kOccluded).writeBinary(outdir + "/obstacle_occluded.bt");
-    if (monitor.distance(last, dist) != Status::kSuccess) dist.obstacles.minimum = LinkDistance{};
+    if (monitor.distance(last, dist) != Status::kSuccess) {
+      dist.obstacles.manipulator_minimum = LinkDistance{};
+    }
+    const LinkDistance& nearest = dist.obstacles.manipulator_minimum;
     char caption[200];
     std::snprintf(
-        caption, sizeof caption,
-        "use case at t = %.2f s: fused obstacle model, minimum distance %.3f m (link %s)",
-        last.stamp, dist.obstacles.minimum.distance,
-        dist.obstacles.minimum.link >= 0
-            ? model->links()[static_cast<std::size_t>(dist.obstacles.minimum.link)].name.c_str()
-            : "-");
-    writeIsometricSvg(outdir + "/obstacle_model.svg", m, dist.obstacles.minimum, caption);
+        caption, sizeof caption, "use case, t = %.2f s: arm-obstacle distance %.3f m (%s)",
+        last.stamp, nearest.distance,
+        nearest.link >= 0 ? model->links()[static_cast<std::size_t>(nearest.link)].name.c_str()
+                          : "-");
+    writeIsometricSvg(outdir + "/obstacle_model.svg", m, nearest, caption);
     std::printf(
         "wrote %s/obstacle_model.bt, obstacle_occupied.bt, obstacle_occluded.bt and "
         "obstacle_model.svg\n",
