@@ -147,11 +147,11 @@ int main(int argc, char** argv) {
     scene.sensors = kinects;
     const std::string urdf = readFile(resourcePath("robots/omnirob_lwr4.urdf"));
 
-    // The current poses first (as in the shipped URDF), then alternatives: heights, tilts and
+    // The previous URDF poses first, then alternatives: heights, tilts and
     // yaws toward the arm's workspace in front of the platform.
     const Eigen::Vector3d rear(-0.40, 0.30, 1.60);
     const std::vector<Candidate> candidates = {
-        {"current: rear masts 1.60 m, aim (1.0, 0, 0.9)", rear, {1.0, 0.0, 0.9}},
+        {"previous URDF: rear masts 1.60 m, aim (1.0, 0, 0.9)", rear, {1.0, 0.0, 0.9}},
         {"rear masts 1.80 m, aim (1.0, 0, 0.9)", {-0.40, 0.30, 1.80}, {1.0, 0.0, 0.9}},
         {"rear masts 2.00 m, aim (1.0, 0, 0.8)", {-0.40, 0.30, 2.00}, {1.0, 0.0, 0.8}},
         {"rear masts 1.40 m, aim (1.0, 0, 0.9)", {-0.40, 0.30, 1.40}, {1.0, 0.0, 0.9}},
