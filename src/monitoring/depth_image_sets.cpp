@@ -106,6 +106,41 @@ namespace {
 // their footprint).
 constexpr float kMinDepth = 1e-3f;
 
+// Narrows [lo, hi] (voxel indices i along a row) to the voxels whose cube reaches the half-space
+// n.q >= c, where max over the cube of voxel i of n.q = a + i b (exact: the maximum of a linear
+// function over a box is at a corner, and it is linear in i). Rounded outwards by one voxel.
+inline void narrowToHalfSpace(double a, double b, double c, int n, int& lo, int& hi) noexcept {
+  if (b == 0.0) {
+    if (!(a >= c)) hi = lo - 1;
+    return;
+  }
+  const double t = std::min(std::max((c - a) / b, -2.0), static_cast<double>(n) + 1.0);
+  if (b > 0.0) {
+    lo = std::max(lo, static_cast<int>(std::ceil(t)) - 1);
+  } else {
+    hi = std::min(hi, static_cast<int>(std::floor(t)) + 1);
+  }
+}
+
+// A half-space n.q >= c of the camera frame and the maximum of n.q over the cube of voxel
+// (i, j, k) written as a0 + i b + j by + k bz.
+struct RowHalfSpace {
+  double a0 = 0.0, b = 0.0, by = 0.0, bz = 0.0, c = 0.0;
+  RowHalfSpace() = default;
+  RowHalfSpace(const Eigen::Vector3d& n, double c_in, const Eigen::Vector3d& q0,
+               const Eigen::Vector3d& ex, const Eigen::Vector3d& ey, const Eigen::Vector3d& ez)
+      : a0(n.dot(q0) + std::max(0.0, n.dot(ex)) + std::max(0.0, n.dot(ey)) +
+           std::max(0.0, n.dot(ez))),
+        b(n.dot(ex)),
+        by(n.dot(ey)),
+        bz(n.dot(ez)),
+        c(c_in) {}
+  void narrow(int j, int k, int n, int& lo, int& hi) const noexcept {
+    narrowToHalfSpace(a0 + static_cast<double>(j) * by + static_cast<double>(k) * bz, b, c, n, lo,
+                      hi);
+  }
+};
+
 }  // namespace
 
 void depthImageSets(const DepthImage& image, const RangeNoiseBound& noise,
@@ -118,36 +153,75 @@ void depthImageSets(const DepthImage& image, const RangeNoiseBound& noise,
   const double range_max = image.range_max;
   const float inf = std::numeric_limits<float>::infinity();
 
-  // 1. Level 0 of the three pyramids; P (with O) from the obstacle pixels.
+  // 1. Level 0 of the three pyramids (branch-free selects), then P (with O) from the obstacle
+  // pixels.
   float* all = s.all.base();
   float* obs = s.obstacle.base();
   float* rob = s.robot.base();
+  const float no_return_value = static_cast<float>(range_max - noise.at(range_max));
+  const std::size_t num_pixels = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+  const float* depth = image.depth.data();
+  const RayClass* classes = s.classes.data();
+  for (std::size_t idx = 0; idx < num_pixels; ++idx) {
+    const RayClass c = classes[idx];
+    const double d = static_cast<double>(depth[idx]);
+    const float measured = static_cast<float>(d - noise.at(d));  // NaN / inf only if unused
+    const float value = c == RayClass::kInvalid    ? -inf
+                        : c == RayClass::kNoReturn ? no_return_value
+                                                   : measured;
+    all[idx] = value;
+    obs[idx] = c == RayClass::kObstacle ? value : inf;
+    rob[idx] = c == RayClass::kRobot ? value : inf;
+  }
+  // P: the voxel index of p = t + d (ray_row + u ray_u) is floor((p - origin) / resolution)
+  // (markPoint). The fractional voxel coordinate is evaluated as the equivalent affine map
+  // f = a + d (b_row + u b_u), which differs from markPoint's by rounding only (< 1e-9 voxels
+  // here); a point that lands within kGuard of a voxel border is handed to markPoint itself, so
+  // that P is exactly markPoint's.
   const Eigen::Matrix3d R = grid_T_sensor.linear();
   const Eigen::Vector3d t = grid_T_sensor.translation();
   const Eigen::Vector3d ray0 = R * Eigen::Vector3d(-K.cx / K.fx, -K.cy / K.fy, 1.0);
   const Eigen::Vector3d ray_u = R.col(0) / K.fx, ray_v = R.col(1) / K.fy;
-  const float no_return_value = static_cast<float>(range_max - noise.at(range_max));
-  for (int v = 0; v < H; ++v) {
-    const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
-    const Eigen::Vector3d ray_row = ray0 + static_cast<double>(v) * ray_v;
-    for (int u = 0; u < W; ++u) {
-      const std::size_t idx = row + static_cast<std::size_t>(u);
-      const RayClass c = s.classes[idx];
-      float value;
-      if (c == RayClass::kInvalid) {
-        value = -inf;
-      } else if (c == RayClass::kNoReturn) {
-        value = no_return_value;
-      } else {
-        const double d = image.depth[idx];
-        value = static_cast<float>(d - noise.at(d));
-        if (c == RayClass::kObstacle) {
-          markPoint(g, t + d * (ray_row + static_cast<double>(u) * ray_u), bits);
+  {
+    constexpr double kGuard = 1e-6;
+    const double inv_res = 1.0 / g.resolution;
+    const Eigen::Vector3d a = (t - g.origin) * inv_res;
+    const Eigen::Vector3d b_u = ray_u * inv_res;
+    const double nxd = static_cast<double>(g.size.x()), nyd = static_cast<double>(g.size.y());
+    const double nzd = static_cast<double>(g.size.z());
+    const std::size_t sx = static_cast<std::size_t>(g.size.x());
+    const std::size_t sxy = sx * static_cast<std::size_t>(g.size.y());
+    // Inside (kGuard, n - kGuard) with the fraction at least kGuard from 0 and 1.
+    const auto clear_of_borders = [](double f, double n) noexcept {
+      if (!(f > kGuard && f < n - kGuard)) return false;
+      const double fr = f - static_cast<double>(static_cast<int>(f));
+      return fr > kGuard && fr < 1.0 - kGuard;
+    };
+    for (int v = 0; v < H; ++v) {
+      const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
+      const Eigen::Vector3d ray_row = ray0 + static_cast<double>(v) * ray_v;
+      const Eigen::Vector3d b_row = ray_row * inv_res;
+      for (int u = 0; u < W; ++u) {
+        const std::size_t idx = row + static_cast<std::size_t>(u);
+        if (classes[idx] != RayClass::kObstacle) continue;
+        const double d = static_cast<double>(depth[idx]);
+        const double ud = static_cast<double>(u);
+        const double gx = a.x() + d * (b_row.x() + ud * b_u.x());
+        const double gy = a.y() + d * (b_row.y() + ud * b_u.y());
+        const double gz = a.z() + d * (b_row.z() + ud * b_u.z());
+        if (gx < -kGuard || gy < -kGuard || gz < -kGuard || gx > nxd + kGuard ||
+            gy > nyd + kGuard || gz > nzd + kGuard) {
+          continue;  // clearly outside the grid
+        }
+        if (clear_of_borders(gx, nxd) && clear_of_borders(gy, nyd) && clear_of_borders(gz, nzd)) {
+          const std::size_t vi = static_cast<std::size_t>(gx) +
+                                 sx * static_cast<std::size_t>(gy) +
+                                 sxy * static_cast<std::size_t>(gz);
+          bits[vi] |= static_cast<std::uint8_t>(kSetP | kSetO);
+        } else {
+          markPoint(g, t + d * (ray_row + ud * ray_u), bits);
         }
       }
-      all[idx] = value;
-      obs[idx] = c == RayClass::kObstacle ? value : inf;
-      rob[idx] = c == RayClass::kRobot ? value : inf;
     }
   }
   s.all.build();
@@ -163,19 +237,97 @@ void depthImageSets(const DepthImage& image, const RangeNoiseBound& noise,
   const Eigen::Vector3d ez = sensor_T_grid.linear().col(2) * g.resolution;
   const int nx = g.size.x(), ny = g.size.y(), nz = g.size.z();
   const int cxn = nx + 1, cyn = ny + 1;
-  const std::size_t corners = static_cast<std::size_t>(cxn) * static_cast<std::size_t>(cyn);
   const double fx = K.fx, fy = K.fy, cx = K.cx, cy = K.cy;
   const float u_lo_img = -0.5f, u_hi_img = static_cast<float>(W) - 0.5f;
   const float v_lo_img = -0.5f, v_hi_img = static_cast<float>(H) - 0.5f;
   const float zmax_view = static_cast<float>(range_max);
+
+  // 3. Culling per voxel row (j, k): the voxels i that can get a bit form at most two intervals,
+  // processed as their hull. A voxel gets no bit unless
+  //  (a) its cube reaches z >= kMinDepth (the loop below skips voxels with all corners at
+  //      z <= kMinDepth), and
+  //  (b) either it lies wholly in front (all corners at z > kMinDepth) and its cube reaches each
+  //      of the four half-spaces u >= -1/2, u <= W - 1/2, v >= -1/2, v <= H - 1/2 (for z > 0
+  //      the plane through the camera centre and an image border; a cube wholly on the outer
+  //      side has every corner projected beyond that border, so the loop finds umax < -1/2,
+  //      umin > W - 1/2, ... and skips it), or it reaches z <= kMinDepth and its far side
+  //      z_max + kDepthSlack reaches the smallest obstacle or robot value (a voxel reaching
+  //      behind the camera gets O or R only from those global minima, nothing else).
+  // Each condition is a half-space n.q >= c whose cube test is linear in i (RowHalfSpace). The
+  // tests are made with a margin of a quarter voxel (c - margin): the loop's float comparisons
+  // err by less than 1e-6 m, so no voxel that the loop would give a bit is skipped.
+  const double margin = 0.25 * g.resolution;
+  const RowHalfSpace near_side(Eigen::Vector3d::UnitZ(),
+                               static_cast<double>(kMinDepth) - margin, q0, ex, ey, ez);
+  const RowHalfSpace behind_side(-Eigen::Vector3d::UnitZ(),
+                                 -(static_cast<double>(kMinDepth) + margin), q0, ex, ey, ez);
+  const double global_min = static_cast<double>(std::min(obs_min, rob_min));
+  const bool behind_can_hit = global_min < 1e30;  // some obstacle or robot pixel
+  const RowHalfSpace behind_reach(Eigen::Vector3d::UnitZ(),
+                                  behind_can_hit ? global_min - static_cast<double>(kDepthSlack) -
+                                                       margin
+                                                 : 0.0,
+                                  q0, ex, ey, ez);
+  RowHalfSpace sides[4];
+  {
+    const Eigen::Vector3d n[4] = {Eigen::Vector3d(fx, 0.0, cx + 0.5),
+                                  Eigen::Vector3d(-fx, 0.0, static_cast<double>(W) - 0.5 - cx),
+                                  Eigen::Vector3d(0.0, fy, cy + 0.5),
+                                  Eigen::Vector3d(0.0, -fy, static_cast<double>(H) - 0.5 - cy)};
+    for (int p = 0; p < 4; ++p) {
+      sides[p] = RowHalfSpace(n[p].normalized(), -margin, q0, ex, ey, ez);
+    }
+  }
+  int* row_lo = s.row_lo.data();
+  int* row_hi = s.row_hi.data();
+  for (int k = 0; k < nz; ++k) {
+    for (int j = 0; j < ny; ++j) {
+      int lo = 0, hi = nx - 1;
+      near_side.narrow(j, k, nx, lo, hi);
+      int flo = lo, fhi = hi;  // wholly in front and in the frustum
+      for (const RowHalfSpace& h : sides) h.narrow(j, k, nx, flo, fhi);
+      int blo = lo, bhi = behind_can_hit ? hi : lo - 1;  // reaching behind, reached by a minimum
+      behind_side.narrow(j, k, nx, blo, bhi);
+      behind_reach.narrow(j, k, nx, blo, bhi);
+      if (flo > fhi) {
+        flo = blo;
+        fhi = bhi;
+      } else if (blo <= bhi) {
+        flo = std::min(flo, blo);
+        fhi = std::max(fhi, bhi);
+      }
+      const std::size_t r = static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) *
+                                                              static_cast<std::size_t>(k);
+      row_lo[r] = std::max(flo, 0);
+      row_hi[r] = std::min(fhi, nx - 1);
+    }
+  }
+  // The corners a layer kc needs in row jc: those of the voxel rows (jc - 1 .. jc, kc - 1 .. kc).
+  auto corner_range = [&](int jc, int kc, int& lo, int& hi) noexcept {
+    lo = cxn;
+    hi = -1;
+    for (int kv = kc - 1; kv <= kc; ++kv) {
+      if (kv < 0 || kv >= nz) continue;
+      for (int jv = jc - 1; jv <= jc; ++jv) {
+        if (jv < 0 || jv >= ny) continue;
+        const std::size_t r = static_cast<std::size_t>(jv) + static_cast<std::size_t>(ny) *
+                                                                 static_cast<std::size_t>(kv);
+        if (row_lo[r] > row_hi[r]) continue;
+        lo = std::min(lo, row_lo[r]);
+        hi = std::max(hi, row_hi[r] + 1);
+      }
+    }
+  };
 
   auto project_layer = [&](int k, int slot) {
     float* lu = s.layer[slot][0].data();
     float* lv = s.layer[slot][1].data();
     float* lz = s.layer[slot][2].data();
     for (int j = 0; j < cyn; ++j) {
+      int i0, i1;
+      corner_range(j, k, i0, i1);
       const Eigen::Vector3d row = q0 + static_cast<double>(j) * ey + static_cast<double>(k) * ez;
-      for (int i = 0; i < cxn; ++i) {
+      for (int i = i0; i <= i1; ++i) {
         const Eigen::Vector3d q = row + static_cast<double>(i) * ex;
         const std::size_t idx = static_cast<std::size_t>(j) * static_cast<std::size_t>(cxn) +
                                 static_cast<std::size_t>(i);
@@ -196,36 +348,49 @@ void depthImageSets(const DepthImage& image, const RangeNoiseBound& noise,
   for (int k = 0; k < nz; ++k) {
     const int a = k & 1, b = a ^ 1;
     project_layer(k + 1, b);
-    // Per (i, j): minimum and maximum over the corner pair of layers k and k + 1.
-    for (int c = 0; c < 3; ++c) {
-      const float* la = s.layer[a][c].data();
-      const float* lb = s.layer[b][c].data();
-      float* lo = s.pair_lo[c].data();
-      float* hi = s.pair_hi[c].data();
-      for (std::size_t idx = 0; idx < corners; ++idx) {
-        lo[idx] = std::min(la[idx], lb[idx]);
-        hi[idx] = std::max(la[idx], lb[idx]);
-      }
-    }
-    const float* zlo_p = s.pair_lo[2].data();
-    const float* zhi_p = s.pair_hi[2].data();
-    const float* ulo_p = s.pair_lo[0].data();
-    const float* uhi_p = s.pair_hi[0].data();
-    const float* vlo_p = s.pair_lo[1].data();
-    const float* vhi_p = s.pair_hi[1].data();
+    const float* ua = s.layer[a][0].data();
+    const float* va = s.layer[a][1].data();
+    const float* za = s.layer[a][2].data();
+    const float* ub = s.layer[b][0].data();
+    const float* vb = s.layer[b][1].data();
+    const float* zb = s.layer[b][2].data();
     for (int j = 0; j < ny; ++j) {
+      const std::size_t r = static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) *
+                                                              static_cast<std::size_t>(k);
+      const int i_begin = row_lo[r], i_end = row_hi[r];
+      if (i_begin > i_end) continue;
       const std::size_t r0 = static_cast<std::size_t>(j) * static_cast<std::size_t>(cxn);
       const std::size_t r1 = r0 + static_cast<std::size_t>(cxn);
       std::uint8_t* vbits =
           bits + static_cast<std::size_t>(nx) *
                      (static_cast<std::size_t>(j) +
                       static_cast<std::size_t>(ny) * static_cast<std::size_t>(k));
-      for (int i = 0; i < nx; ++i) {
-        const std::size_t c00 = r0 + static_cast<std::size_t>(i), c10 = c00 + 1;
-        const std::size_t c01 = r1 + static_cast<std::size_t>(i), c11 = c01 + 1;
-        const float zhi = std::max(std::max(zhi_p[c00], zhi_p[c10]), std::max(zhi_p[c01], zhi_p[c11]));
+      // Minima and maxima over the four corners of column c (rows j, j + 1; layers k, k + 1);
+      // a voxel's are those of its two columns i and i + 1.
+      struct Column {
+        float zlo, zhi, ulo, uhi, vlo, vhi;
+      };
+      auto column = [&](int c) noexcept {
+        const std::size_t c0 = r0 + static_cast<std::size_t>(c);
+        const std::size_t c1 = r1 + static_cast<std::size_t>(c);
+        Column col;
+        col.zlo = std::min(std::min(za[c0], zb[c0]), std::min(za[c1], zb[c1]));
+        col.zhi = std::max(std::max(za[c0], zb[c0]), std::max(za[c1], zb[c1]));
+        col.ulo = std::min(std::min(ua[c0], ub[c0]), std::min(ua[c1], ub[c1]));
+        col.uhi = std::max(std::max(ua[c0], ub[c0]), std::max(ua[c1], ub[c1]));
+        col.vlo = std::min(std::min(va[c0], vb[c0]), std::min(va[c1], vb[c1]));
+        col.vhi = std::max(std::max(va[c0], vb[c0]), std::max(va[c1], vb[c1]));
+        return col;
+      };
+      Column left = column(i_begin);
+      for (int i = i_begin; i <= i_end; ++i) {
+        const Column right = column(i + 1);
+        const float zhi = std::max(left.zhi, right.zhi);
+        const float zlo = std::min(left.zlo, right.zlo);
+        const float umin = std::min(left.ulo, right.ulo), umax = std::max(left.uhi, right.uhi);
+        const float vmin = std::min(left.vlo, right.vlo), vmax = std::max(left.vhi, right.vhi);
+        left = right;
         if (zhi <= kMinDepth) continue;  // wholly behind the camera
-        const float zlo = std::min(std::min(zlo_p[c00], zlo_p[c10]), std::min(zlo_p[c01], zlo_p[c11]));
         const float threshold = zhi + kDepthSlack;
         std::uint8_t set = 0;
         if (zlo <= kMinDepth) {
@@ -235,11 +400,7 @@ void depthImageSets(const DepthImage& image, const RangeNoiseBound& noise,
           vbits[i] |= set;
           continue;
         }
-        const float umin = std::min(std::min(ulo_p[c00], ulo_p[c10]), std::min(ulo_p[c01], ulo_p[c11]));
-        const float umax = std::max(std::max(uhi_p[c00], uhi_p[c10]), std::max(uhi_p[c01], uhi_p[c11]));
         if (umax < u_lo_img || umin > u_hi_img) continue;
-        const float vmin = std::min(std::min(vlo_p[c00], vlo_p[c10]), std::min(vlo_p[c01], vlo_p[c11]));
-        const float vmax = std::max(std::max(vhi_p[c00], vhi_p[c10]), std::max(vhi_p[c01], vhi_p[c11]));
         if (vmax < v_lo_img || vmin > v_hi_img) continue;
         // Footprint: every pixel whose area [u - 1/2, u + 1/2) x [v - 1/2, v + 1/2) meets the
         // bounding rectangle of the projected corners (a superset of the pixels whose ray

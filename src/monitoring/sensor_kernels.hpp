@@ -66,10 +66,11 @@ struct SetScratch {
   MinPyramid all;       // per ray: d - noise(d), range_max - noise(range_max), -inf (invalid)
   MinPyramid obstacle;  // per ray: d - noise(d) for obstacle rays, +inf otherwise
   MinPyramid robot;     // per ray: d - noise(d) for robot rays, +inf otherwise
-  // Depth images: projected corner lattice of two z-layers (u, v [pixels], z [m]) and the
-  // per-(i, j) minima / maxima over the corner pair (i, j, k), (i, j, k + 1).
+  // Depth images: projected corner lattice of two z-layers (u, v [pixels], z [m]).
   std::vector<float> layer[2][3];
-  std::vector<float> pair_lo[3], pair_hi[3];
+  // Depth images: per voxel row (j, k), row j + ny k, the range [row_lo, row_hi] of i that the
+  // frustum culling keeps (empty if row_lo > row_hi).
+  std::vector<int> row_lo, row_hi;
 };
 
 /// The value of a ray of class `c` with measurement `d` [m] in the `all` pyramid.

@@ -228,10 +228,10 @@ SensorProcessor::SensorProcessor(const RobotModel& model, const VoxelGridSpec& g
   for (auto& layer : im.scratch.layer) {
     for (auto& c : layer) c.resize(corners);
   }
-  for (int c = 0; c < 3; ++c) {
-    im.scratch.pair_lo[c].resize(corners);
-    im.scratch.pair_hi[c].resize(corners);
-  }
+  const std::size_t rows = static_cast<std::size_t>(grid.size.y()) *
+                           static_cast<std::size_t>(grid.size.z());
+  im.scratch.row_lo.resize(rows);
+  im.scratch.row_hi.resize(rows);
 }
 
 SensorProcessor::~SensorProcessor() = default;

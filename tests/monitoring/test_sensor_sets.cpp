@@ -13,6 +13,7 @@
 #include "common/test_helpers.hpp"
 #include "safemanip/core/error.hpp"
 #include "safemanip/core/kinematic_tree.hpp"
+#include "safemanip/core/random.hpp"
 #include "safemanip/core/resources.hpp"
 #include "safemanip/monitoring/sensor_sets.hpp"
 #include "safemanip/sim/scene.hpp"
@@ -374,6 +375,70 @@ TEST(SensorSets, LargeFootprintsAreConservativeSupersets) {
     // The price of the constant-time query stays small.
     EXPECT_LT(grown, s.grid.numVoxels() / 10);
   }
+}
+
+TEST(SensorSets, FrustumCullingSkipsOnlyVoxelsWithoutBits) {
+  // Cameras inside and around the grid, looking in seeded random directions: voxels behind the
+  // camera, straddling its plane, beside the frustum and in it. The kernel culls whole ranges of
+  // each voxel row; against the brute force (every voxel, every footprint pixel) no bit may be
+  // lost. A wide noise bound brings obstacle values close to the camera (0.3 m - 0.25 m), so
+  // that voxels straddling the camera plane get O from the image's minimum.
+  TwoSensorScene s;
+  SensorProcessingOptions opt;
+  opt.noise = RangeNoiseBound{0.25, 0.0, 0.0};
+  opt.self_filter_padding = 0.01;
+  const KinematicsData data = fk(*s.model);
+  const Box floor_box{{-1.0, -1.0, -0.2}, {2.0, 2.0, 0.0}};
+  const std::uint64_t seed = 20240611;
+  Rng rng(seed);
+  std::size_t straddling_with_o = 0, culled_outside = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " trial " << trial);
+    const Eigen::Vector3d eye(rng.uniform(-0.3, 1.3), rng.uniform(-0.3, 1.3), rng.uniform(0.1, 1.2));
+    Eigen::Vector3d target(rng.uniform(-1.0, 2.0), rng.uniform(-1.0, 2.0), rng.uniform(-0.5, 1.5));
+    if ((target - eye).head<2>().norm() < 0.2) target.x() += 0.5;  // lookAt needs a horizontal part
+    const Eigen::Isometry3d cam = lookAt(eye, target);
+    std::vector<int> hit;
+    const DepthImage img = render(s.K, cam, {s.robot, s.obstacle, floor_box}, hit);
+    SensorProcessor proc(*s.model, s.grid, opt);
+    SensorVoxelSets sets(s.grid);
+    std::vector<RayClass> cls;
+    ASSERT_EQ(proc.process(img, data, nullptr, cam, Eigen::Isometry3d::Identity(), sets, &cls),
+              Status::kSuccess);
+    const std::vector<std::uint8_t> exact = bruteForceDepthSets(img, cls, opt.noise, cam, s.grid);
+    const Eigen::Isometry3d cam_T_grid = cam.inverse();
+    for (int k = 0; k < s.grid.size.z(); ++k) {
+      for (int j = 0; j < s.grid.size.y(); ++j) {
+        for (int i = 0; i < s.grid.size.x(); ++i) {
+          const std::size_t v = idx(s.grid, i, j, k);
+          const std::uint8_t got = sets.bits()[v], e = exact[v];
+          ASSERT_EQ(got & (kSetP | kSetV), e & (kSetP | kSetV)) << "voxel " << i << " " << j << " " << k;
+          if (e & kSetO) {
+            ASSERT_NE(got & kSetO, 0) << "voxel " << i << " " << j << " " << k;
+          }
+          if (e & kSetR) {
+            ASSERT_NE(got & kSetR, 0) << "voxel " << i << " " << j << " " << k;
+          }
+          if (got & kSetF) {
+            ASSERT_NE(e & kSetF, 0) << "voxel " << i << " " << j << " " << k;
+          }
+          double zlo = 1e9, zhi = -1e9;
+          for (int c = 0; c < 8; ++c) {
+            const Eigen::Vector3d q =
+                cam_T_grid * (s.grid.origin + s.grid.resolution * Eigen::Vector3d(i + (c & 1), j + ((c >> 1) & 1),
+                                                                                  k + ((c >> 2) & 1)));
+            zlo = std::min(zlo, q.z());
+            zhi = std::max(zhi, q.z());
+          }
+          if (zlo <= 1e-3 && zhi > 1e-3 && (e & kSetO)) ++straddling_with_o;
+          if (zlo > 1e-3 && e == 0) ++culled_outside;
+        }
+      }
+    }
+  }
+  // The trials reach the cases the culling has to respect.
+  EXPECT_GT(straddling_with_o, 0u);
+  EXPECT_GT(culled_outside, 1000u);
 }
 
 TEST(SensorSets, NoiseMarginKeepsVoxelsJustInFrontOfASurfaceNonFree) {
