@@ -694,7 +694,7 @@ struct Canvas {
   double x0 = 0.0, y1 = 0.0;  // world x of the left edge, world y of the top edge
   double offset_px = 0.0;     // panel offset
   double px(double x) const { return offset_px + (x - x0) * scale; }
-  double py(double y) const { return (y1 - y) * scale + 30.0; }
+  double py(double y) const { return (y1 - y) * scale + 34.0; }
 };
 
 void polyline(std::ostringstream& s, const Canvas& c, const std::vector<Eigen::Vector2d>& pts,
@@ -767,12 +767,13 @@ std::string renderTrackSvg(const RunRecord& run, double snapshot_period) {
   const double t_end = run.frames.empty() ? 0.0 : run.frames.back().time;
   const double t_begin = run.frames.empty() ? 0.0 : run.frames.front().time;
   char title[256];
-  std::snprintf(title, sizeof(title),
-                "%s, seed %llu, t = %.1f .. %.1f s: ground truth (left), tracks with features "
-                "(right); arrows: 1 s of travel; discs: predicted areas at +0.5 s and +1 s",
-                run.scene.c_str(), static_cast<unsigned long long>(run.seed), t_begin, t_end);
-  s << "<text x=\"10\" y=\"18\" font-size=\"13\" font-family=\"sans-serif\">" << title
-    << "</text>\n";
+  std::snprintf(title, sizeof(title), "%s, seed %llu, t = %.1f .. %.1f s", run.scene.c_str(),
+                static_cast<unsigned long long>(run.seed), t_begin, t_end);
+  s << "<text x=\"10\" y=\"14\" font-size=\"13\" font-family=\"sans-serif\">" << title
+    << ": ground truth (left), tracks with features (right)</text>\n";
+  s << "<text x=\"10\" y=\"27\" font-size=\"11\" font-family=\"sans-serif\">arrows: 1 s of "
+       "travel; discs: footprints (left), predicted areas at +0.5 s and +1 s (right), faint every "
+       "snapshot; dashed: tracked area</text>\n";
 
   // Left panel: the truth.
   c.offset_px = 0.0;
