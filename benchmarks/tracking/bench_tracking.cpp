@@ -14,8 +14,8 @@
 //   BM_LaserScanUpdate/baseline   the same frames into the position-only baseline
 //   BM_DepthFrameUpdate/features  one Kinect frame (307,200 pixels, stride 4: 19,200 points)
 //   BM_DepthFrameUpdate/baseline
-// Counters: p50_ms and p99_ms of the per-frame CPU times, wall_p99_ms, tracks = mean number of confirmed tracks
-// at the timed frames, hypotheses = mean hypotheses per timed frame.
+// Counters: p50_ms and p99_ms of the per-frame CPU times, wall_p99_ms, tracks = mean number of
+// confirmed tracks at the timed frames, hypotheses = mean hypotheses per timed frame.
 //
 // Targets (issue): laser scan p50 <= 1 ms and p99 <= 3 ms with 15 tracks; depth frame <= 5 ms.
 #include <benchmark/benchmark.h>
@@ -147,13 +147,21 @@ void BM_DepthFrameUpdate(benchmark::State& state, bool features) {
 }
 
 BENCHMARK_CAPTURE(BM_LaserScanUpdate, features, true)
-    ->UseManualTime()->Iterations(500)->Unit(benchmark::kMillisecond);
+    ->UseManualTime()
+    ->Iterations(500)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_LaserScanUpdate, baseline, false)
-    ->UseManualTime()->Iterations(500)->Unit(benchmark::kMillisecond);
+    ->UseManualTime()
+    ->Iterations(500)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DepthFrameUpdate, features, true)
-    ->UseManualTime()->Iterations(300)->Unit(benchmark::kMillisecond);
+    ->UseManualTime()
+    ->Iterations(300)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_DepthFrameUpdate, baseline, false)
-    ->UseManualTime()->Iterations(300)->Unit(benchmark::kMillisecond);
+    ->UseManualTime()
+    ->Iterations(300)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

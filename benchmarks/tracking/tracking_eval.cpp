@@ -228,7 +228,8 @@ double TrackerScore::velocityRmse() const noexcept {
                               : kNaN;
 }
 double TrackerScore::movingF1() const noexcept {
-  const double d = 2.0 * static_cast<double>(moving_tp) + static_cast<double>(moving_fp + moving_fn);
+  const double d =
+      2.0 * static_cast<double>(moving_tp) + static_cast<double>(moving_fp + moving_fn);
   return d > 0.0 ? 2.0 * static_cast<double>(moving_tp) / d : kNaN;
 }
 void TrackerScore::merge(const TrackerScore& o) {
@@ -352,8 +353,8 @@ RunRecord runScene(const EvalScene& spec, std::uint64_t seed, const RunOptions& 
         std::fill(seen.begin(), seen.end(), 0);
         markVisible(lf, people, seen);
         const bool laser = std::holds_alternative<LaserScan>(lf.frame);
-        const SensorHeader& header = laser ? std::get<LaserScan>(lf.frame).header
-                                           : std::get<DepthImage>(lf.frame).header;
+        const SensorHeader& header =
+            laser ? std::get<LaserScan>(lf.frame).header : std::get<DepthImage>(lf.frame).header;
         for (std::size_t b = 0; b < bodies; ++b) {
           if (seen[b]) last_seen[b] = std::max(last_seen[b], header.stamp);
         }
@@ -437,7 +438,8 @@ RunRecord runScene(const EvalScene& spec, std::uint64_t seed, const RunOptions& 
         if (j == AssignmentSolver::kUnmatched) continue;
         const auto b = static_cast<std::size_t>(rows[i]);
         const EvalBody& body = frame.bodies[b];
-        const EvalTrack& et = frame.tracks[w][static_cast<std::size_t>(cols[static_cast<std::size_t>(j)])];
+        const EvalTrack& et =
+            frame.tracks[w][static_cast<std::size_t>(cols[static_cast<std::size_t>(j)])];
         score.velocity_sq_error += (et.velocity - body.velocity).squaredNorm();
         ++score.velocity_samples;
         const bool truly_moving = body.velocity.norm() >= opt.moving_speed_threshold;
@@ -450,7 +452,8 @@ RunRecord runScene(const EvalScene& spec, std::uint64_t seed, const RunOptions& 
           if (o.track_id == et.id) ob = &o;
         }
         if (ob == nullptr) continue;
-        if (score.horizons.size() < ob->footprints.size()) score.horizons.resize(ob->footprints.size());
+        if (score.horizons.size() < ob->footprints.size())
+          score.horizons.resize(ob->footprints.size());
         for (std::size_t f = 0; f < ob->footprints.size(); ++f) {
           const FootprintAt& fp = ob->footprints[f];
           Eigen::Vector2d c;
@@ -503,7 +506,8 @@ MotMetrics scoreRuns(const std::vector<const RunRecord*>& runs, int which, bool 
         hyp_ids.push_back(base + static_cast<ObjectId>(t.id));
       }
       const std::size_t nb = f.bodies.size(), ns = run.static_outlines.size();
-      Eigen::MatrixXd d(static_cast<Eigen::Index>(nb + ns), static_cast<Eigen::Index>(tracks.size()));
+      Eigen::MatrixXd d(static_cast<Eigen::Index>(nb + ns),
+                        static_cast<Eigen::Index>(tracks.size()));
       for (std::size_t b = 0; b < nb; ++b) {
         truth_ids.push_back(base + static_cast<ObjectId>(b) + 1);
         const EvalBody& body = f.bodies[b];
@@ -576,8 +580,8 @@ std::string toJson(const SceneFigures& f) {
     o << ", \"prediction\": [";
     for (std::size_t k = 0; k < s.horizons.size(); ++k) {
       const HorizonFigures& h = s.horizons[k];
-      o << (k ? ", " : "") << "{\"horizon\": " << number(h.horizon) << ", \"samples\": " << h.samples
-        << ", \"coverage\": " << number(h.coverage())
+      o << (k ? ", " : "") << "{\"horizon\": " << number(h.horizon)
+        << ", \"samples\": " << h.samples << ", \"coverage\": " << number(h.coverage())
         << ", \"area_ratio_mean\": " << number(h.meanAreaRatio())
         << ", \"area_ratio_median\": " << number(h.medianAreaRatio()) << "}";
     }
@@ -617,7 +621,8 @@ std::string table(const SceneFigures& f) {
   std::snprintf(line, sizeof(line), "scene %s: %d seeds x %.1f s simulated, %.1f s wall\n",
                 f.scene.c_str(), f.seeds, f.duration, f.wall_seconds);
   o << line;
-  std::snprintf(line, sizeof(line), "  %-34s %12s %12s   %s\n", "", "features", "baseline", "target");
+  std::snprintf(line, sizeof(line), "  %-34s %12s %12s   %s\n", "", "features", "baseline",
+                "target");
   o << line;
   const auto row = [&](const char* name, double a, double b, const char* target,
                        const char* fmt = "%12.3f") {
@@ -634,8 +639,7 @@ std::string table(const SceneFigures& f) {
   };
   const bool nominal = f.scene == "nominal", crowded = f.scene == "crowded";
   const bool idsw = f.scene == "crossings" || f.scene == "handover";
-  row("MOTA (all)", f.all[0].mota, f.all[1].mota,
-      nominal ? ">= 0.95" : (crowded ? ">= 0.85" : ""));
+  row("MOTA (all)", f.all[0].mota, f.all[1].mota, nominal ? ">= 0.95" : (crowded ? ">= 0.85" : ""));
   row("MOTA (visible)", f.visible[0].mota, f.visible[1].mota, "");
   row("MOTA worst / best seed (all)", f.mota_min[0], f.mota_min[1], "");
   row("", f.mota_max[0], f.mota_max[1], "");
@@ -690,7 +694,7 @@ const char* const kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff
 constexpr int kPaletteSize = 12;
 
 struct Canvas {
-  double scale = 50.0;  // px / m
+  double scale = 50.0;        // px / m
   double x0 = 0.0, y1 = 0.0;  // world x of the left edge, world y of the top edge
   double offset_px = 0.0;     // panel offset
   double px(double x) const { return offset_px + (x - x0) * scale; }
@@ -724,8 +728,8 @@ void arrow(std::ostringstream& s, const Canvas& c, const Eigen::Vector2d& p,
 
 void text(std::ostringstream& s, const Canvas& c, const Eigen::Vector2d& p, const std::string& t,
           const char* colour, int size = 11) {
-  s << "<text x=\"" << c.px(p.x()) + 4 << "\" y=\"" << c.py(p.y()) - 4 << "\" font-size=\""
-    << size << "\" font-family=\"sans-serif\" fill=\"" << colour << "\">" << t << "</text>\n";
+  s << "<text x=\"" << c.px(p.x()) + 4 << "\" y=\"" << c.py(p.y()) - 4 << "\" font-size=\"" << size
+    << "\" font-family=\"sans-serif\" fill=\"" << colour << "\">" << t << "</text>\n";
 }
 
 void background(std::ostringstream& s, const Canvas& c, const RunRecord& run) {
@@ -838,8 +842,8 @@ std::string renderTrackSvg(const RunRecord& run, double snapshot_period) {
       }
       arrow(s, c, last->position, last->velocity, colour);
     }
-    text(s, c, last->position, "#" + std::to_string(id) + (last->moving ? "" : " (static)"),
-         colour, alive_at_end ? 12 : 9);
+    text(s, c, last->position, "#" + std::to_string(id) + (last->moving ? "" : " (static)"), colour,
+         alive_at_end ? 12 : 9);
   }
   s << "</svg>\n";
   return s.str();

@@ -62,7 +62,7 @@ struct BaseMotion {
 struct EvalScene {
   std::string name;  ///< Short name, e.g. "nominal"
   std::string file;  ///< Resource path below share/safemanip, e.g. "scenes/tracking_nominal.yaml"
-  double duration = 20.0;  ///< Simulated time [s]
+  double duration = 20.0;                                  ///< Simulated time [s]
   Eigen::Vector2d area_min = Eigen::Vector2d(-4.0, -4.0);  ///< Tracked area, world x-y [m]
   Eigen::Vector2d area_max = Eigen::Vector2d(4.0, 4.0);
   BaseMotion base_motion;
@@ -99,11 +99,11 @@ struct RunOptions {
   /// rendering time); the trackers' depth_stride is divided by the same factor (at least 1), so
   /// that they integrate the same points per frame (stride 4 at 640 x 480 = stride 2 at 320 x 240).
   int camera_decimation = 2;
-  TrackerOptions tracker;           ///< The tracker with features (the paper's d_A)
-  TrackerOptions baseline;          ///< The position-only baseline (use_features = false)
+  TrackerOptions tracker;               ///< The tracker with features (the paper's d_A)
+  TrackerOptions baseline;              ///< The position-only baseline (use_features = false)
   double moving_speed_threshold = 0.3;  ///< [m/s]
-  MotOptions mot;                   ///< Match threshold 0.5 m, HOTA d_max 1 m
-  bool record_picture = false;      ///< Keep what eval pictures draw (tracks' footprints)
+  MotOptions mot;                       ///< Match threshold 0.5 m, HOTA d_max 1 m
+  bool record_picture = false;          ///< Keep what eval pictures draw (tracks' footprints)
   RunOptions() { baseline = tracker.baseline(); }
 };
 
@@ -113,7 +113,7 @@ struct EvalBody {
   bool is_person = true;
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< [m]
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  ///< [m/s]
-  double radius = 0.0;  ///< Footprint radius [m]
+  double radius = 0.0;                                 ///< Footprint radius [m]
   bool in_area = false;
   bool visible = false;  ///< Hit by a valid return within the last evaluation period
 };
@@ -130,20 +130,20 @@ struct EvalTrack {
 
 /// One evaluation time.
 struct EvalFrame {
-  double time = 0.0;  ///< [s]
+  double time = 0.0;                                     ///< [s]
   Eigen::Vector3d robot_pose = Eigen::Vector3d::Zero();  ///< True base x, y [m], yaw [rad]
-  std::vector<EvalBody> bodies;   ///< People, then trolleys, in scene order
+  std::vector<EvalBody> bodies;                          ///< People, then trolleys, in scene order
   std::vector<EvalTrack> tracks[2];  ///< [0]: tracker with features, [1]: baseline
 };
 
 /// Prediction figures for one horizon sample.
 struct HorizonFigures {
-  double horizon = 0.0;        ///< [s]
-  std::int64_t samples = 0;    ///< Matched pairs with a footprint at this horizon
-  std::int64_t inside = 0;     ///< ... whose true footprint lies inside the predicted disc
-  double area_ratio_sum = 0.0; ///< Sum of r_pred^2 / r_true^2
-  std::vector<float> area_ratios;  ///< Every ratio (for the median)
-  double coverage() const noexcept;    ///< inside / samples (NaN without samples)
+  double horizon = 0.0;              ///< [s]
+  std::int64_t samples = 0;          ///< Matched pairs with a footprint at this horizon
+  std::int64_t inside = 0;           ///< ... whose true footprint lies inside the predicted disc
+  double area_ratio_sum = 0.0;       ///< Sum of r_pred^2 / r_true^2
+  std::vector<float> area_ratios;    ///< Every ratio (for the median)
+  double coverage() const noexcept;  ///< inside / samples (NaN without samples)
   double meanAreaRatio() const noexcept;
   double medianAreaRatio() const;
 };
@@ -153,7 +153,7 @@ struct TrackerScore {
   std::int64_t velocity_samples = 0;
   double velocity_sq_error = 0.0;  ///< Sum of |v_track - v_true|^2 [m^2/s^2]
   std::int64_t moving_tp = 0, moving_fp = 0, moving_fn = 0, moving_tn = 0;  ///< positive: moving
-  std::vector<HorizonFigures> horizons;  ///< k = 0 .. horizon / step
+  std::vector<HorizonFigures> horizons;    ///< k = 0 .. horizon / step
   std::vector<double> laser_ms, depth_ms;  ///< processFrame wall times [ms]
   std::uint64_t tracks_created = 0;
   TrackerStats stats;  ///< The tracker's counters at the end (summed over merged runs)
@@ -166,10 +166,10 @@ struct TrackerScore {
 struct RunRecord {
   std::string scene;
   std::uint64_t seed = 0;
-  double duration = 0.0;     ///< Simulated [s]
-  double wall_seconds = 0.0; ///< Wall time of the run [s]
+  double duration = 0.0;      ///< Simulated [s]
+  double wall_seconds = 0.0;  ///< Wall time of the run [s]
   std::vector<EvalFrame> frames;
-  TrackerScore score[2];     ///< [0]: features, [1]: baseline
+  TrackerScore score[2];  ///< [0]: features, [1]: baseline
   std::int64_t laser_frames = 0, depth_frames = 0;
   /// Floor outlines of the static objects (counter-clockwise) [m], for scoring and pictures.
   std::vector<std::vector<Eigen::Vector2d>> static_outlines;

@@ -236,13 +236,13 @@ TEST(TrackingEvalScenes, StaticFootprintsOfRotatedBoxes) {
   bench.name = "bench";
   bench.kind = sim::ObjectKind::kWorkbench;
   bench.shape = Shape::box(1.2, 0.6, 0.9);
-  bench.world_T_object = Eigen::Translation3d(1.0, -2.0, 0.45) *
-                         Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ());
+  bench.world_T_object =
+      Eigen::Translation3d(1.0, -2.0, 0.45) * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ());
   sim::ObjectSpec tilted = bench;  // tilted about x: the floor outline's bounding rectangle
   tilted.name = "tilted";
   tilted.shape = Shape::box(1.0, 0.4, 0.2);
-  tilted.world_T_object = Eigen::Translation3d(-1.0, 0.0, 0.5) *
-                          Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX());
+  tilted.world_T_object =
+      Eigen::Translation3d(-1.0, 0.0, 0.5) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX());
   scene.objects = {floor, bench, tilted};
   const std::vector<StaticFootprint> f = staticFootprints(scene);
   ASSERT_EQ(f.size(), 2u);
@@ -370,7 +370,8 @@ TEST(TrackingEvalSmoke, ShortNominalRunScoresAndWritesParsableJson) {
   const Json& features = j["trackers"]["features"];
   ASSERT_EQ(features["all"].type, Json::kObject);
   EXPECT_NEAR(features["all"]["mota"].number, figures.all[0].mota, 1e-5);
-  EXPECT_EQ(features["all"]["truth_points"].number, static_cast<double>(figures.all[0].truth_points));
+  EXPECT_EQ(features["all"]["truth_points"].number,
+            static_cast<double>(figures.all[0].truth_points));
   EXPECT_EQ(features["all"]["truth_points"].number, 84.0);  // 4 people x 21 times
   EXPECT_EQ(j["trackers"]["baseline"]["all"]["truth_points"].number, 84.0);
   ASSERT_EQ(features["prediction"].type, Json::kArray);
