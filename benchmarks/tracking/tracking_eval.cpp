@@ -743,6 +743,9 @@ void background(std::ostringstream& s, const Canvas& c, const RunRecord& run) {
     for (const Eigen::Vector2d& p : outline) s << c.px(p.x()) << ',' << c.py(p.y()) << ' ';
     s << "\"/>\n";
   }
+  std::vector<Eigen::Vector2d> base_trail;  // the robot's true base path (driving scenes)
+  for (const EvalFrame& f : run.frames) base_trail.push_back(f.robot_pose.head<2>());
+  polyline(s, c, base_trail, "#4a6080", 2.0, "stroke-dasharray=\"2,2\"");
   const Eigen::Vector2d& a = run.spec.area_min;
   const Eigen::Vector2d& b = run.spec.area_max;
   s << "<rect x=\"" << c.px(a.x()) << "\" y=\"" << c.py(b.y()) << "\" width=\""
@@ -779,8 +782,15 @@ std::string renderTrackSvg(const RunRecord& run, double snapshot_period) {
        "travel; discs: footprints (left), predicted areas at +0.5 s and +1 s (right), faint every "
        "snapshot; dashed: tracked area</text>\n";
 
+  // Each panel is clipped to its own rectangle (large predicted discs stay inside).
+  for (int p = 0; p < 2; ++p) {
+    s << "<clipPath id=\"panel" << p << "\"><rect x=\"" << p * (panel + 20)
+      << "\" y=\"34\" width=\"" << panel << "\" height=\"" << h_m * c.scale << "\"/></clipPath>\n";
+  }
+
   // Left panel: the truth.
   c.offset_px = 0.0;
+  s << "<g clip-path=\"url(#panel0)\">\n";
   background(s, c, run);
   const std::size_t nb = run.frames.empty() ? 0 : run.frames.front().bodies.size();
   for (std::size_t b = 0; b < nb; ++b) {
@@ -800,8 +810,11 @@ std::string renderTrackSvg(const RunRecord& run, double snapshot_period) {
     text(s, c, last.position, last.name + (last.visible ? "" : " (unseen)"), "#222");
   }
 
+  s << "</g>\n";
+
   // Right panel: the tracks of the tracker with features.
   c.offset_px = panel + 20;
+  s << "<g clip-path=\"url(#panel1)\">\n";
   background(s, c, run);
   for (std::size_t b = 0; b < nb; ++b) {
     std::vector<Eigen::Vector2d> trail;
@@ -845,7 +858,7 @@ std::string renderTrackSvg(const RunRecord& run, double snapshot_period) {
     text(s, c, last->position, "#" + std::to_string(id) + (last->moving ? "" : " (static)"), colour,
          alive_at_end ? 12 : 9);
   }
-  s << "</svg>\n";
+  s << "</g>\n</svg>\n";
   return s.str();
 }
 

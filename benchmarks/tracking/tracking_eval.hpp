@@ -214,8 +214,9 @@ double polygonDistance(const std::vector<Eigen::Vector2d>& polygon, const Eigen:
 /// An SVG top view over time of a run with a recorded picture: left the ground truth (trails,
 /// footprints, velocity arrows, names), right the tracks of the tracker with features (trails in
 /// one colour per id, ids, velocity arrows, the predicted discs at 0.5 s and 1 s of the last
-/// evaluation time, and at snapshots every `snapshot_period` seconds faintly), static objects and
-/// the tracked area on both. @throws FileError if the file cannot be written.
+/// evaluation time, and at snapshots every `snapshot_period` seconds faintly), static objects,
+/// the robot (its shapes at the end, its base path dotted) and the tracked area on both.
+/// @throws FileError if the file cannot be written.
 void writeTrackSvg(const std::string& path, const RunRecord& run, double snapshot_period = 4.0);
 std::string renderTrackSvg(const RunRecord& run, double snapshot_period = 4.0);
 
