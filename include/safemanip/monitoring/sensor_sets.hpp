@@ -43,7 +43,9 @@ enum SensorSetBit : std::uint8_t {
   kSetP = 0x01,  ///< Holds an obstacle point.
   kSetO = 0x02,  ///< Occupied or occluded by an obstacle.
   kSetR = 0x04,  ///< Occupied or occluded by the robot (attached objects, grasp targets).
-  kSetV = 0x08,  ///< Wholly inside the field of view and the range limits.
+  /// Wholly inside the field of view and nearer than range_max. The minimum range needs no
+  /// test: an obstacle nearer than it gives invalid rays, which keep every voxel on them out of F.
+  kSetV = 0x08,
   kSetF = 0x10,  ///< Certified free: in V, in neither O nor R, every ray of its footprint valid
                  ///< and its whole depth range in front of the measurement minus the noise bound.
 };
