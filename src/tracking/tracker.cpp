@@ -66,6 +66,8 @@ struct Tracker::Impl {
   std::vector<char> updated;
   std::vector<int> rows;
   std::vector<double> cost;
+  std::vector<int> nearest;  ///< Per hypothesis: nearest leg-sized partner, -1
+  std::vector<int> partner;  ///< Per hypothesis: grouped into this one, -1
 
   Impl(std::vector<TrackingSensor> s, const TrackerOptions& o, std::vector<ObstacleGridSensor> gs,
        std::shared_ptr<const RobotModel> m)
@@ -89,8 +91,84 @@ struct Tracker::Impl {
   }
 
   Eigen::Matrix2d noise(const Hypothesis& h) const noexcept {
-    const double s = sigma[static_cast<std::size_t>(h.sensor)];
+    double s = sigma[static_cast<std::size_t>(h.sensor)];
+    if (opt.group_person_parts && h.parts == 1 && h.radius <= opt.leg_max_radius &&
+        sensors[static_cast<std::size_t>(h.sensor)].kind == TrackingSensorKind::kLaser2D) {
+      s = std::max(s, opt.single_leg_sigma);
+    }
     return Eigen::Matrix2d::Identity() * (s * s);
+  }
+
+  bool legSized(const Hypothesis& h) const noexcept {
+    return h.radius <= opt.leg_max_radius && !(h.height >= opt.torso_min_height);
+  }
+
+  /// Person-level hypotheses (TrackerOptions::group_person_parts): leg pairing, then torso
+  /// absorption; the grouped-away hypotheses are removed from `hyps`. Allocation-free.
+  void groupPersonParts() noexcept {
+    const std::size_t nh = hyps.size();
+    if (nh < 2) return;
+    for (std::size_t j = 0; j < nh; ++j) partner[j] = -1;
+    // 1. Mutual nearest leg-sized pairs within leg_pair_distance, in rounds.
+    const double dmax = opt.leg_pair_distance;
+    for (int round = 0; round < 8; ++round) {
+      for (std::size_t j = 0; j < nh; ++j) {
+        nearest[j] = -1;
+        if (partner[j] != -1 || !legSized(hyps[j])) continue;
+        double best = dmax;
+        for (std::size_t k = 0; k < nh; ++k) {
+          if (k == j || partner[k] != -1 || !legSized(hyps[k])) continue;
+          const double d = (hyps[k].centroid - hyps[j].centroid).norm();
+          if (d <= best) {
+            best = d;
+            nearest[j] = static_cast<int>(k);
+          }
+        }
+      }
+      bool changed = false;
+      for (std::size_t j = 0; j < nh; ++j) {
+        const int k = nearest[j];
+        if (k > static_cast<int>(j) && nearest[static_cast<std::size_t>(k)] == static_cast<int>(j)) {
+          partner[j] = k;  // j keeps the pair, k is absorbed
+          partner[static_cast<std::size_t>(k)] = static_cast<int>(nh);  // marker: absorbed
+          changed = true;
+        }
+      }
+      if (!changed) break;
+    }
+    for (std::size_t j = 0; j < nh; ++j) {
+      const int k = partner[j];
+      if (k < 0 || k >= static_cast<int>(nh)) continue;
+      combine(hyps[j], hyps[static_cast<std::size_t>(k)], Combine::kMidpoint);
+      partner[static_cast<std::size_t>(k)] = static_cast<int>(j);
+      partner[j] = -1;
+    }
+    // partner[k] >= 0 now marks k as absorbed (into partner[k]).
+    // 2. Torso absorption.
+    for (std::size_t j = 0; j < nh; ++j) {
+      if (partner[j] >= 0 || hyps[j].height >= opt.torso_min_height) continue;
+      double best = opt.person_radius;
+      int torso = -1;
+      for (std::size_t k = 0; k < nh; ++k) {
+        if (partner[k] >= 0 || !(hyps[k].height >= opt.torso_min_height)) continue;
+        const double d = (hyps[k].centroid - hyps[j].centroid).norm();
+        if (d <= best) {
+          best = d;
+          torso = static_cast<int>(k);
+        }
+      }
+      if (torso >= 0) {
+        combine(hyps[static_cast<std::size_t>(torso)], hyps[j], Combine::kKeepFirst);
+        partner[j] = torso;
+      }
+    }
+    std::size_t w = 0;
+    for (std::size_t j = 0; j < nh; ++j) {
+      if (partner[j] >= 0) continue;
+      if (w != j) hyps[w] = hyps[j];
+      ++w;
+    }
+    hyps.resize(w);  // shrinking: no allocation
   }
 
   Eigen::Matrix2d sharedNoise(const Hypothesis& h) const noexcept {
@@ -140,9 +218,20 @@ struct Tracker::Impl {
     }
   }
 
-  /// Merges fragment f into hypothesis g (point-weighted).
-  static void absorb(Hypothesis& g, const Hypothesis& f) noexcept {
-    const double wg = g.points, wf = f.points, w = wg + wf;
+  /// How combine() places the centroid.
+  enum class Combine {
+    kPointWeighted,  ///< Point-weighted mean (a fragment of the same surface)
+    kMidpoint,       ///< Midpoint of the two centroids (a leg pair)
+    kKeepFirst,      ///< The first one's centroid (a torso absorbing its legs)
+  };
+
+  /// Merges hypothesis f into g.
+  static void combine(Hypothesis& g, const Hypothesis& f, Combine mode) noexcept {
+    const double wg = mode == Combine::kPointWeighted ? g.points : 1.0;
+    const double wf = mode == Combine::kPointWeighted ? f.points
+                      : mode == Combine::kMidpoint    ? 1.0
+                                                      : 0.0;
+    const double w = wg + wf;
     const Eigen::Vector2d c = (wg * g.centroid + wf * f.centroid) / w;
     g.raw_centroid = (wg * g.raw_centroid + wf * f.raw_centroid) / w;
     g.radius = std::max((g.centroid - c).norm() + g.radius, (f.centroid - c).norm() + f.radius);
@@ -161,6 +250,12 @@ struct Tracker::Impl {
     if (std::isfinite(f.height) && !(g.height >= f.height)) g.height = f.height;
     g.cells += f.cells;
     g.points += f.points;
+    g.parts += f.parts;
+  }
+
+  /// Merges fragment f into hypothesis g (point-weighted).
+  static void absorb(Hypothesis& g, const Hypothesis& f) noexcept {
+    combine(g, f, Combine::kPointWeighted);
   }
 
   /// Farthest cell centre plus half a cell (the hypothesis radius adds half a cell diagonal).
@@ -253,6 +348,36 @@ struct Tracker::Impl {
     return true;
   }
 
+  /// Duplicate tracks (TrackerOptions::duplicate_radius ...): a track near an older one with a
+  /// similar velocity for duplicate_time is marked for deletion (last_update = -inf).
+  void markDuplicates(double t) noexcept {
+    const std::size_t n = tracks.size();
+    for (std::size_t j = 0; j < n; ++j) {
+      Track& tj = tracks[j];
+      if (!std::isfinite(tj.last_update) || tj.last_update > t) continue;
+      CvState pj;
+      if (kf.predict(tj.state, t, pj) != Status::kSuccess) continue;
+      bool duplicate = false;
+      for (std::size_t i = 0; i < n && !duplicate; ++i) {
+        const Track& ti = tracks[i];
+        if (i == j || ti.id > tj.id || !std::isfinite(ti.last_update) || ti.last_update > t) {
+          continue;
+        }
+        CvState pi;
+        if (kf.predict(ti.state, t, pi) != Status::kSuccess) continue;
+        duplicate = (pi.position() - pj.position()).norm() <= opt.duplicate_radius &&
+                    (pi.velocity() - pj.velocity()).norm() <= opt.duplicate_speed_difference;
+      }
+      if (!duplicate) {
+        tj.duplicate_since = kNaN;
+      } else if (!std::isfinite(tj.duplicate_since)) {
+        tj.duplicate_since = t;
+      } else if (t - tj.duplicate_since >= opt.duplicate_time) {
+        tj.last_update = -kInf;  // deleted below
+      }
+    }
+  }
+
   void deleteExpired() noexcept {
     const double now = newest;
     auto dead = [&](const Track& t) {
@@ -334,9 +459,20 @@ Tracker::Tracker(std::vector<TrackingSensor> sensors, const TrackerOptions& o,
         {"prediction_horizon", o.prediction_horizon},
         {"k_sigma", o.k_sigma},
         {"min_body_radius", o.min_body_radius},
+        {"leg_max_radius", o.leg_max_radius},
+        {"leg_pair_distance", o.leg_pair_distance},
+        {"torso_min_height", o.torso_min_height},
+        {"person_radius", o.person_radius},
+        {"duplicate_radius", o.duplicate_radius},
+        {"duplicate_speed_difference", o.duplicate_speed_difference},
+        {"duplicate_time", o.duplicate_time},
         {"body_radius_margin", o.body_radius_margin}}) {
     checkOption(std::isfinite(v) && v >= 0.0, name, v);
   }
+  checkOption(std::isfinite(o.single_leg_sigma) && o.single_leg_sigma > 0.0, "single_leg_sigma",
+              o.single_leg_sigma);
+  checkOption(std::isfinite(o.birth_gate) && o.birth_gate >= o.split_radius, "birth_gate",
+              o.birth_gate);
   checkOption(o.confirm_hits >= 1, "confirm_hits", o.confirm_hits);
   checkOption(o.confirm_window >= o.confirm_hits && o.confirm_window <= 32, "confirm_window",
               o.confirm_window);
@@ -393,6 +529,8 @@ Tracker::Tracker(std::vector<TrackingSensor> sensors, const TrackerOptions& o,
   m.hyp_track.resize(nh);
   m.hyp_shared.resize(nh);
   m.hyp_consumed.resize(nh);
+  m.nearest.resize(nh);
+  m.partner.resize(nh);
   m.cost.resize(nt * nh);
   m.solver.reserve(o.max_tracks, o.grid.max_hypotheses);
 }
@@ -483,6 +621,7 @@ Status Tracker::processFrame(const SensorFrame& frame, const FrameContext& ctx) 
   m.newest = std::max(m.newest, t);
   ++m.stats.frames_processed;
   m.grid.extractHypotheses(s, m.hyps);
+  if (m.opt.group_person_parts) m.groupPersonParts();
 
   // Prediction of every track to the measurement time.
   const std::size_t nt = m.tracks.size(), nh = m.hyps.size();
@@ -591,17 +730,21 @@ Status Tracker::processFrame(const SensorFrame& frame, const FrameContext& ctx) 
     for (std::size_t i = 0; i < m.tracks.size() && !explained; ++i) {
       const Track& tr = m.tracks[i];
       if (!std::isfinite(tr.last_update)) continue;
+      const double gate = m.opt.birth_gate;
       if (i >= nt || m.updated[i]) {  // updated or born in this frame
-        explained = (tr.position() - h.centroid).norm() <= m.opt.split_radius;
-      } else if (!m.eligible[i]) {
+        explained = (tr.position() - h.centroid).norm() <= gate;
+      } else if (m.eligible[i]) {  // predicted to the frame's time
+        explained = (m.pred[i].position() - h.centroid).norm() <= gate;
+      } else {
         // A late frame: compare with the track retrodicted to the frame's time.
         CvState back;
         explained = m.kf.predict(tr.state, t, back) == Status::kSuccess &&
-                    (back.position() - h.centroid).norm() <= m.opt.split_radius;
+                    (back.position() - h.centroid).norm() <= gate;
       }
     }
     if (!explained) m.newTrack(h, t);
   }
+  m.markDuplicates(t);
   m.deleteExpired();
   return result;
 }

@@ -404,7 +404,9 @@ TEST(Tracker, TrackCapAndStaticMap) {
   o.max_tracks = 4;
   Tracker tr({laser()}, o);
   std::vector<Disc> d;
-  for (int i = 0; i < 8; ++i) d.push_back({{-2.0 + 0.55 * i, 1.5}, 0.1, 1.7});
+  // Eight bodies wider than a leg (r = 0.3 m), 0.9 m apart: more than the birth gate, so
+  // neither leg pairing nor the birth gate joins them.
+  for (int i = 0; i < 8; ++i) d.push_back({{-3.15 + 0.9 * i, 1.5}, 0.3, 1.7});
   for (int k = 0; k <= 25; ++k) tr.processFrame(scanOf("laser", k / 25.0, d));
   EXPECT_EQ(tr.tracks().size(), 4u);
   EXPECT_EQ(confirmedTracks(tr).size(), 4u);

@@ -72,6 +72,10 @@ struct Hypothesis {
   /// Height of the highest obstacle point above the floor over the component's cells, from 3D
   /// sensors (the producing one or recent other layers) [m]; NaN if no 3D sensor measured it.
   double height = std::numeric_limits<double>::quiet_NaN();
+  /// Clusters of the frame grouped into this person-level hypothesis (Tracker, see
+  /// TrackerOptions::group_person_parts): 1 for a single component, 2 for a leg pair, more for
+  /// a torso blob with the leg clusters it stands on.
+  int parts = 1;
 
   bool hasHeight() const noexcept { return std::isfinite(height); }
 };

@@ -95,6 +95,33 @@ struct TrackerOptions {
   /// Velocity standard deviation of a new track [m/s].
   double initial_velocity_sigma = 1.5;
 
+  // ---- person-level hypotheses ---------------------------------------------------------------
+  /// Group the components of one frame into person-level hypotheses before the association, so
+  /// that one person is one hypothesis (and one track). The rule, in this order:
+  /// 1. Leg pairing (every sensor kind): a component is leg-sized if its radius is at most
+  ///    leg_max_radius and (for 3D sensors) its height is below torso_min_height. Two leg-sized
+  ///    components that are each other's nearest leg-sized component and whose centroids are at
+  ///    most leg_pair_distance apart become one hypothesis at the midpoint of their centroids
+  ///    (not point-weighted: how many points each leg returns depends on the view, not on where
+  ///    the person is). A walking person's legs at the laser plane are up to a step length
+  ///    apart (0.415 x height: about 0.7 m).
+  /// 2. Torso absorption (3D sensors): a component whose height is at least torso_min_height is
+  ///    a torso; every other component whose centroid lies within person_radius of a torso's
+  ///    centroid (the nearest torso) joins it, and the torso's centroid stays (the reference
+  ///    point of a person is the torso projected onto the floor).
+  /// Clusters of different sensors are not grouped here (each frame comes alone, at its own
+  /// time): they meet at the association, and a hypothesis within birth_gate of any live track
+  /// never starts a new one (see birth_gate).
+  bool group_person_parts = true;
+  double leg_max_radius = 0.25;     ///< [m], >= 0
+  double leg_pair_distance = 0.8;   ///< [m], >= 0
+  double torso_min_height = 1.0;    ///< [m above the floor], >= 0
+  double person_radius = 0.5;       ///< [m], >= 0
+  /// Measurement standard deviation per axis of a laser hypothesis that is a single leg-sized
+  /// component (parts == 1, radius <= leg_max_radius): it may be one leg of a walking person
+  /// whose other leg is occluded, up to half a step from the person's centre [m], > 0.
+  double single_leg_sigma = 0.15;
+
   // ---- splits and merges --------------------------------------------------------------------
   /// Split: an unassigned hypothesis whose centroid is within this of a hypothesis assigned to
   /// a track is a fragment of it: merged into it (point-weighted) before the update, never a
@@ -107,6 +134,17 @@ struct TrackerOptions {
   /// sigma^2 + (merge_sigma_fraction * hypothesis radius)^2 per axis: the blob's centroid says
   /// little about where each of its parts is.
   double merge_sigma_fraction = 0.7;
+  /// Birth gate: a hypothesis left unassigned starts no track if its centroid lies within this
+  /// of any live track (confirmed or tentative; predicted to the frame's time, retrodicted for
+  /// a late frame) [m], >= split_radius.
+  double birth_gate = 0.7;
+  /// Duplicate tracks: a track that stays within duplicate_radius of an older track (smaller
+  /// id), with a velocity within duplicate_speed_difference of the older one's, for at least
+  /// duplicate_time is deleted (the older id is kept). People crossing move in different
+  /// directions and are never merged. [m], [m/s], [s], all >= 0.
+  double duplicate_radius = 0.45;
+  double duplicate_speed_difference = 0.5;
+  double duplicate_time = 0.2;
 
   // ---- track life ---------------------------------------------------------------------------
   /// Confirmation M of N: a tentative track is confirmed once it has `confirm_hits` hits among
@@ -191,6 +229,8 @@ struct Track {
   // Internal bookkeeping of confirmation (M of N).
   std::uint32_t hit_history = 0;  ///< Bit 0: the newest counting frame
   int counted_frames = 0;         ///< Counting frames since the birth
+  /// Since when (stamp [s]) the track duplicates an older one; NaN if it does not.
+  double duplicate_since = std::numeric_limits<double>::quiet_NaN();
 
   Track() noexcept { sensor_radius.fill(std::numeric_limits<float>::quiet_NaN()); }
   bool confirmed() const noexcept { return status == TrackStatus::kConfirmed; }
