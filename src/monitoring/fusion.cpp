@@ -57,6 +57,35 @@ void erodeAxis(const std::uint8_t* src, std::uint8_t* dst, std::size_t outer, st
   }
 }
 
+// The same erosion as erodeAxis for a small half-width, as 2h + 1 ANDs of shifted lines: dst at
+// t is the AND of src over t - h .. t + h, and 0 within h of the line's ends (voxels outside the
+// grid count as 0). Each pass is a contiguous byte loop the compiler vectorizes.
+void erodeAxisDirect(const std::uint8_t* src, std::uint8_t* dst, std::size_t outer,
+                     std::size_t len, std::size_t block, int h) noexcept {
+  const std::size_t hw = static_cast<std::size_t>(h);
+  for (std::size_t o = 0; o < outer; ++o) {
+    const std::uint8_t* s = src + o * len * block;
+    std::uint8_t* d = dst + o * len * block;
+    if (len <= 2 * hw) {
+      std::memset(d, 0, len * block);
+      continue;
+    }
+    std::memset(d, 0, hw * block);
+    std::memset(d + (len - hw) * block, 0, hw * block);
+    // Lines t in [h, len - h): elements [h block, (len - h) block) of d.
+    const std::size_t begin = hw * block, count = (len - 2 * hw) * block;
+    std::memcpy(d + begin, s, count);  // shift -h
+    for (std::size_t k = 1; k <= 2 * hw; ++k) {
+      const std::uint8_t* sk = s + k * block;
+      std::uint8_t* dd = d + begin;
+      for (std::size_t e = 0; e < count; ++e) dd[e] = static_cast<std::uint8_t>(dd[e] & sk[e]);
+    }
+  }
+}
+
+// Half-widths up to this use erodeAxisDirect (cost 2h + 1 per voxel), wider ones the run lengths.
+constexpr int kDirectErosionMax = 4;
+
 }  // namespace
 
 FusionWorkspace::FusionWorkspace(const VoxelGridSpec& grid) {
@@ -97,52 +126,62 @@ Status fuse(const std::vector<FusionInput>& inputs, const FusionOptions& options
   const std::size_t nx = static_cast<std::size_t>(grid.size.x());
   const std::size_t ny = static_cast<std::size_t>(grid.size.y());
   const std::size_t nz = static_cast<std::size_t>(grid.size.z());
+  // Byte-wise passes without branches (the compiler vectorizes them): P and O keep their bit
+  // positions in `combined` (kAnyP = kSetP, kAnyO = kSetO), R moves from 0x04 to kAnyR = 0x08
+  // and F from 0x10 to kAnyF = 0x04.
+  static_assert(kAnyP == kSetP && kAnyO == kSetO && (kSetR << 1) == kAnyR && (kSetF >> 2) == kAnyF,
+                "bit moves of the fusion");
   for (const FusionInput& in : inputs) {
     if (in.sets == nullptr) continue;
     const std::uint8_t* b = in.sets->bits();
+    const int h = in.sets->contributes_free_space
+                      ? erosionHalfWidth(in.age, options.person_speed, grid.resolution)
+                      : 0;
+    // Free space of age 0 counts as it is; older free space only after its erosion below.
+    const std::uint8_t free_mask = in.sets->contributes_free_space && h == 0 ? kAnyF : 0;
     for (std::size_t v = 0; v < n; ++v) {
       const std::uint8_t x = b[v];
-      comb[v] |= static_cast<std::uint8_t>(((x & kSetP) ? kAnyP : 0) | ((x & kSetO) ? kAnyO : 0) |
-                                           ((x & kSetR) ? kAnyR : 0));
+      comb[v] = static_cast<std::uint8_t>(comb[v] | (x & (kSetP | kSetO)) | ((x & kSetR) << 1) |
+                                          ((x >> 2) & free_mask));
     }
-    if (!in.sets->contributes_free_space) continue;
-    const int h = erosionHalfWidth(in.age, options.person_speed, grid.resolution);
-    if (h == 0) {
-      for (std::size_t v = 0; v < n; ++v) {
-        if (b[v] & kSetF) comb[v] |= kAnyF;
-      }
-      continue;
-    }
+    if (!in.sets->contributes_free_space || h == 0) continue;
     if (static_cast<std::size_t>(2 * h + 1) > std::min(nx, std::min(ny, nz))) {
       continue;  // the box does not fit into the grid: nothing stays free
     }
     std::uint8_t* e = workspace.eroded.data();
     std::uint8_t* s = workspace.scratch.data();
-    for (std::size_t v = 0; v < n; ++v) e[v] = (b[v] & kSetF) ? 1 : 0;
+    for (std::size_t v = 0; v < n; ++v) e[v] = static_cast<std::uint8_t>((b[v] >> 4) & 1);
     std::uint16_t* run = workspace.run.data();
-    erodeAxis(e, s, ny * nz, nx, 1, h, run);    // x
-    erodeAxis(s, e, nz, ny, nx, h, run);        // y
-    erodeAxis(e, s, 1, nz, nx * ny, h, run);    // z
+    if (h <= kDirectErosionMax) {
+      erodeAxisDirect(e, s, ny * nz, nx, 1, h);  // x
+      erodeAxisDirect(s, e, nz, ny, nx, h);      // y
+      erodeAxisDirect(e, s, 1, nz, nx * ny, h);  // z
+    } else {
+      erodeAxis(e, s, ny * nz, nx, 1, h, run);  // x
+      erodeAxis(s, e, nz, ny, nx, h, run);      // y
+      erodeAxis(e, s, 1, nz, nx * ny, h, run);  // z
+    }
     for (std::size_t v = 0; v < n; ++v) {
-      if (s[v] != 0) comb[v] |= kAnyF;
+      comb[v] = static_cast<std::uint8_t>(comb[v] | ((s[v] & 1) << 2));  // s is 0 or 1
     }
   }
+  // Labels: occupied if P; else occluded if O and not F; else free if F; else unknown, with the
+  // shadow flag if R. Written with masks (label encoding: free 1, occupied 2, occluded 3).
+  static_assert(static_cast<int>(VoxelLabel::kFree) == 1 &&
+                    static_cast<int>(VoxelLabel::kOccupied) == 2 &&
+                    static_cast<int>(VoxelLabel::kOccluded) == 3 &&
+                    VoxelObstacleModel::kRobotShadowFlag == 0x08,
+                "cell encoding of the fusion");
   std::uint8_t* cells = out.rawCells();
   for (std::size_t v = 0; v < n; ++v) {
-    const std::uint8_t c = comb[v];
-    VoxelLabel label = VoxelLabel::kUnknown;
-    std::uint8_t shadow = 0;
-    if (c & kAnyP) {
-      label = VoxelLabel::kOccupied;
-    } else if ((c & kAnyO) && !(c & kAnyF)) {
-      label = VoxelLabel::kOccluded;
-    } else if (c & kAnyF) {
-      label = VoxelLabel::kFree;
-    } else if (c & kAnyR) {
-      shadow = VoxelObstacleModel::kRobotShadowFlag;
-    }
-    cells[v] = static_cast<std::uint8_t>((cells[v] & VoxelObstacleModel::kRobotFlag) |
-                                         static_cast<std::uint8_t>(label) | shadow);
+    const unsigned c = comb[v];
+    const unsigned p = c & 1u, o = (c >> 1) & 1u, f = (c >> 2) & 1u, r = (c >> 3) & 1u;
+    const unsigned np = p ^ 1u;
+    const unsigned occluded = np & o & (f ^ 1u);
+    const unsigned free = np & f;
+    const unsigned shadow = np & (o ^ 1u) & (f ^ 1u) & r;
+    const unsigned cell = (p << 1) | (occluded * 3u) | free | (shadow << 3);
+    cells[v] = static_cast<std::uint8_t>((cells[v] & VoxelObstacleModel::kRobotFlag) | cell);
   }
   return Status::kSuccess;
 }

@@ -147,6 +147,48 @@ TEST(Fusion, ErosionWidthMatchesBruteForce) {
   EXPECT_EQ(out.count(VoxelLabel::kFree), g.numVoxels());
 }
 
+TEST(Fusion, ShortAndLongErosionsMatchBruteForce) {
+  // Half-widths 1 .. 4 take the shifted-AND erosion, wider ones the run-length erosion; both
+  // must equal the Chebyshev brute force, next to the grid's faces too.
+  const VoxelGridSpec g = smallGrid(20, 17, 16);
+  const unsigned seed = 4242u;
+  std::mt19937 rng(seed);
+  std::bernoulli_distribution nonfree(0.002);
+  SensorVoxelSets old_frame(g);
+  for (std::size_t v = 0; v < g.numVoxels(); ++v) {
+    old_frame.bits()[v] = nonfree(rng) ? kSetO : (kSetV | kSetF);
+  }
+  const double speed = 1.6;
+  for (int want_h = 1; want_h <= 6; ++want_h) {
+    const double age = (static_cast<double>(want_h) - 0.5) * g.resolution / speed;
+    ASSERT_EQ(erosionHalfWidth(age, speed, g.resolution), want_h);
+    VoxelObstacleModel out(g);
+    FusionWorkspace ws(g);
+    ASSERT_EQ(fuse({{&old_frame, age}}, FusionOptions{speed}, ws, out), Status::kSuccess);
+    const int h = want_h;
+    std::size_t free = 0;
+    for (int k = 0; k < g.size.z(); ++k) {
+      for (int j = 0; j < g.size.y(); ++j) {
+        for (int i = 0; i < g.size.x(); ++i) {
+          bool f = i >= h && j >= h && k >= h && i + h < g.size.x() && j + h < g.size.y() &&
+                   k + h < g.size.z();
+          for (int dk = -h; dk <= h && f; ++dk) {
+            for (int dj = -h; dj <= h && f; ++dj) {
+              for (int di = -h; di <= h && f; ++di) {
+                f = (old_frame.bits()[lin(g, i + di, j + dj, k + dk)] & kSetF) != 0;
+              }
+            }
+          }
+          ASSERT_EQ(out.label(lin(g, i, j, k)) == VoxelLabel::kFree, f)
+              << "seed " << seed << " h " << h << " voxel " << i << " " << j << " " << k;
+          free += f;
+        }
+      }
+    }
+    EXPECT_GT(free, 0u) << "h " << h;
+  }
+}
+
 TEST(Fusion, BadInputIsRejectedAndLeavesTheModelUnchanged) {
   const VoxelGridSpec g = smallGrid();
   VoxelGridSpec other = g;
