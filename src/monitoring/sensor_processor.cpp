@@ -139,12 +139,15 @@ struct SensorProcessor::Impl {
       if (zmax < image.range_min) continue;
       int u0 = 0, u1 = W - 1, v0 = 0, v1 = H - 1;
       if (c.z() - r > 1e-3) {
-        // x / z over the sphere's bounding box (z > 0 there) bounds the projection.
-        const double z_near = c.z() - r, z_far = c.z() + r;
-        const double xl = std::min((c.x() - r) / z_near, (c.x() - r) / z_far);
-        const double xh = std::max((c.x() + r) / z_near, (c.x() + r) / z_far);
-        const double yl = std::min((c.y() - r) / z_near, (c.y() - r) / z_far);
-        const double yh = std::max((c.y() + r) / z_near, (c.y() + r) / z_far);
+        // The sphere lies in front of the camera: its points' x / z (and y / z) lie between the
+        // slopes of the two tangents from the camera centre to the sphere's projection into the
+        // x-z (y-z) plane, m = (c_x c_z -+ r sqrt(c_x^2 + c_z^2 - r^2)) / (c_z^2 - r^2). The
+        // rectangle is widened by a pixel on each side (rounding).
+        const double den = c.z() * c.z() - r * r;
+        const double sx = r * std::sqrt(std::max(c.x() * c.x() + den, 0.0));
+        const double sy = r * std::sqrt(std::max(c.y() * c.y() + den, 0.0));
+        const double xl = (c.x() * c.z() - sx) / den, xh = (c.x() * c.z() + sx) / den;
+        const double yl = (c.y() * c.z() - sy) / den, yh = (c.y() * c.z() + sy) / den;
         const double ul = K.fx * xl + K.cx - 1.0, uh = K.fx * xh + K.cx + 1.0;
         const double vl = K.fy * yl + K.cy - 1.0, vh = K.fy * yh + K.cy + 1.0;
         if (uh < 0.0 || vh < 0.0 || ul > W - 1 || vl > H - 1) continue;

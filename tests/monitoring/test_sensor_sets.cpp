@@ -441,6 +441,78 @@ TEST(SensorSets, FrustumCullingSkipsOnlyVoxelsWithoutBits) {
   EXPECT_GT(culled_outside, 1000u);
 }
 
+TEST(SensorSets, SelfFilterFindsEveryRobotPixelFromAnyViewpoint) {
+  // The self-filter tests only the pixels in a rectangle around each padded shape's projected
+  // bounding sphere. A sphere link fills its bounding sphere, so its silhouette touches that
+  // rectangle: near, off-centre and oblique views must still classify every pixel that sees the
+  // padded sphere as robot, and the others as no return.
+  const double radius = 0.2, pad = 0.01;
+  const Eigen::Vector3d centre(0.5, 0.5, 0.5);
+  KinematicTreeDescription d;
+  d.name = "sphere_robot";
+  KinematicTreeDescription::Link base;
+  base.name = "base";
+  CollisionGeometry geom;
+  geom.shape = Shape::sphere(radius);
+  geom.link_T_shape.translation() = centre;
+  base.collision.push_back(geom);
+  d.links = {base};
+  const KinematicTreeModel model(d);
+  const KinematicsData data = fk(model);
+  TwoSensorScene s;
+  SensorProcessingOptions opt;
+  opt.noise = s.noise;
+  opt.self_filter_padding = pad;
+  // The image sees the sphere shrunk by 2 mm (inside the padded sphere by a margin, whatever
+  // the depth's float rounding), so that every pixel that sees it must be robot.
+  const double seen = radius - 0.002;
+  const std::uint64_t seed = 77;
+  Rng rng(seed);
+  std::size_t robot_pixels = 0;
+  for (int trial = 0; trial < 16; ++trial) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " trial " << trial);
+    // 0.45 m .. 2 m from the centre, looking at a point up to 0.35 m beside it.
+    Eigen::Vector3d dir(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-0.6, 0.6));
+    if (dir.head<2>().norm() < 0.3) dir.x() += 0.5;
+    const Eigen::Vector3d eye = centre + rng.uniform(0.45, 2.0) * dir.normalized();
+    const Eigen::Vector3d target =
+        centre + Eigen::Vector3d(rng.uniform(-0.35, 0.35), rng.uniform(-0.35, 0.35), rng.uniform(-0.3, 0.3));
+    const Eigen::Isometry3d cam = lookAt(eye, target);
+    DepthImage img;
+    img.intrinsics = s.K;
+    img.range_min = 0.1;
+    img.range_max = 4.0;
+    img.header.world_T_sensor = cam;
+    img.depth.assign(static_cast<std::size_t>(s.K.width * s.K.height), kInf);
+    std::vector<bool> hit(img.depth.size(), false);
+    for (int v = 0; v < s.K.height; ++v) {
+      for (int u = 0; u < s.K.width; ++u) {
+        // Ray o + t dir with dir's camera z = 1, so t is the depth.
+        const Eigen::Vector3d dw = cam.linear() * s.K.ray(u, v);
+        const Eigen::Vector3d oc = cam.translation() - centre;
+        const double qa = dw.squaredNorm(), qb = 2.0 * oc.dot(dw), qc = oc.squaredNorm() - seen * seen;
+        const double disc = qb * qb - 4.0 * qa * qc;
+        if (disc < 0.0) continue;
+        const double t = (-qb - std::sqrt(disc)) / (2.0 * qa);
+        const std::size_t p = static_cast<std::size_t>(v * s.K.width + u);
+        img.depth[p] = static_cast<float>(t);
+        hit[p] = true;
+      }
+    }
+    SensorProcessor proc(model, s.grid, opt);
+    SensorVoxelSets sets(s.grid);
+    std::vector<RayClass> cls;
+    ASSERT_EQ(proc.process(img, data, nullptr, cam, Eigen::Isometry3d::Identity(), sets, &cls),
+              Status::kSuccess);
+    for (std::size_t p = 0; p < cls.size(); ++p) {
+      const RayClass want = hit[p] ? RayClass::kRobot : RayClass::kNoReturn;
+      ASSERT_EQ(cls[p], want) << "pixel " << p % 128 << " " << p / 128;
+      robot_pixels += want == RayClass::kRobot;
+    }
+  }
+  EXPECT_GT(robot_pixels, 16u * 200u);
+}
+
 TEST(SensorSets, NoiseMarginKeepsVoxelsJustInFrontOfASurfaceNonFree) {
   // Camera frame = grid frame; a wall facing the camera at depth 2.03 m over the whole image.
   VoxelGridSpec g;
