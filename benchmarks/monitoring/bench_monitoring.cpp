@@ -512,15 +512,17 @@ void BM_MonitorDistance_FirstQuery(benchmark::State& state) {
   MonitorRig rig(MonitorRig::paper(2), 1);
   for (int i = 0; i < kWarmup; ++i) rig.run();
   MonitorDistance d;
-  std::vector<double> ms;
+  std::vector<double> ms, cpu_ms;
   for (auto _ : state) {
     if (rig.run() != Status::kSuccess || !rig.healthy()) {  // a new snapshot, not timed
       state.SkipWithError("update failed");
       break;
     }
+    const double c0 = processCpuMs();
     const Clock::time_point t0 = Clock::now();
     const Status s = rig.monitor->distance(rig.snapshot, d);
     const Clock::time_point t1 = Clock::now();
+    cpu_ms.push_back(processCpuMs() - c0);
     if (s != Status::kSuccess || d.sequence != rig.snapshot.sequence) {
       state.SkipWithError("distance failed");
       break;
@@ -531,6 +533,7 @@ void BM_MonitorDistance_FirstQuery(benchmark::State& state) {
     ms.push_back(msBetween(t0, t1));
   }
   reportPercentiles(state, ms, "ms");
+  reportPercentiles(state, cpu_ms, "cpu_ms");
 }
 BENCHMARK(BM_MonitorDistance_FirstQuery)->UseManualTime()->Iterations(100)->Unit(benchmark::kMillisecond);
 
