@@ -189,16 +189,25 @@ struct SensorProcessor::Impl {
   }
 
   void count(std::size_t n, SensorFrameStats& stats) const noexcept {
+    // Branch-free sums in blocks of 32-bit counters (the compiler vectorizes the inner loop).
     stats = {};
     stats.rays = n;
-    for (std::size_t i = 0; i < n; ++i) {
-      switch (scratch.classes[i]) {
-        case RayClass::kInvalid: ++stats.invalid; break;
-        case RayClass::kNoReturn: ++stats.no_return; break;
-        case RayClass::kObstacle: ++stats.obstacle; break;
-        case RayClass::kRobot: ++stats.robot; break;
+    const std::uint8_t* cls = reinterpret_cast<const std::uint8_t*>(scratch.classes.data());
+    constexpr std::size_t kBlock = 1u << 16;
+    for (std::size_t b = 0; b < n; b += kBlock) {
+      const std::size_t e = std::min(n, b + kBlock);
+      std::uint32_t invalid = 0, no_return = 0, obstacle = 0;
+      for (std::size_t i = b; i < e; ++i) {
+        const std::uint8_t c = cls[i];
+        invalid += c == static_cast<std::uint8_t>(RayClass::kInvalid) ? 1u : 0u;
+        no_return += c == static_cast<std::uint8_t>(RayClass::kNoReturn) ? 1u : 0u;
+        obstacle += c == static_cast<std::uint8_t>(RayClass::kObstacle) ? 1u : 0u;
       }
+      stats.invalid += invalid;
+      stats.no_return += no_return;
+      stats.obstacle += obstacle;
     }
+    stats.robot = n - stats.invalid - stats.no_return - stats.obstacle;
   }
 };
 
