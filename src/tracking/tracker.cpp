@@ -99,8 +99,15 @@ struct Tracker::Impl {
     return Eigen::Matrix2d::Identity() * (s * s);
   }
 
+  /// Height of the producing 3D sensor's torso test; a laser hypothesis's height comes from
+  /// other sensors' layers over its cells (which may hold a torso above a leg) and does not count.
+  bool isTorso(const Hypothesis& h) const noexcept {
+    return is3D(sensors[static_cast<std::size_t>(h.sensor)].kind) &&
+           h.height >= opt.torso_min_height;
+  }
+
   bool legSized(const Hypothesis& h) const noexcept {
-    return h.radius <= opt.leg_max_radius && !(h.height >= opt.torso_min_height);
+    return h.radius <= opt.leg_max_radius && !isTorso(h);
   }
 
   /// Person-level hypotheses (TrackerOptions::group_person_parts): leg pairing, then torso
@@ -138,7 +145,7 @@ struct Tracker::Impl {
     }
     for (std::size_t j = 0; j < nh; ++j) {
       const int k = partner[j];
-      if (k < 0 || k >= static_cast<int>(nh)) continue;
+      if (k <= static_cast<int>(j) || k >= static_cast<int>(nh)) continue;  // j keeps k > j
       combine(hyps[j], hyps[static_cast<std::size_t>(k)], Combine::kMidpoint);
       partner[static_cast<std::size_t>(k)] = static_cast<int>(j);
       partner[j] = -1;
@@ -146,11 +153,11 @@ struct Tracker::Impl {
     // partner[k] >= 0 now marks k as absorbed (into partner[k]).
     // 2. Torso absorption.
     for (std::size_t j = 0; j < nh; ++j) {
-      if (partner[j] >= 0 || hyps[j].height >= opt.torso_min_height) continue;
+      if (partner[j] >= 0 || isTorso(hyps[j])) continue;
       double best = opt.person_radius;
       int torso = -1;
       for (std::size_t k = 0; k < nh; ++k) {
-        if (partner[k] >= 0 || !(hyps[k].height >= opt.torso_min_height)) continue;
+        if (partner[k] >= 0 || !isTorso(hyps[k])) continue;
         const double d = (hyps[k].centroid - hyps[j].centroid).norm();
         if (d <= best) {
           best = d;

@@ -399,6 +399,96 @@ TEST(Tracker, MergeAndSeparateKeepsTwoTracks) {
   EXPECT_NEAR((c[first_up ? 1 : 0]->position() - Eigen::Vector2d(x, -y)).norm(), 0.0, 0.1);
 }
 
+TEST(Tracker, LegPairBecomesOnePersonHypothesisAtTheMidpoint) {
+  // Two legs (r = 0.07 m) 0.6 m apart along the laser's view direction's normal, and a third,
+  // lone leg 2 m away: two hypotheses, the pair at the midpoint of the legs' corrected
+  // centroids (each leg's centroid is exact to about a cell: the offset 2 r / pi undoes the
+  // near-side bias), the lone leg alone.
+  const double r = 0.07;
+  Tracker tr({laser("laser", r)});
+  const Eigen::Vector2d a(-0.3, 1.0), b(0.3, 1.0), lone(2.0, 1.0);
+  ASSERT_EQ(tr.processFrame(scanOf("laser", 0.0, {{a, r, 1.7}, {b, r, 1.7}, {lone, r, 1.7}})),
+            Status::kSuccess);
+  const std::vector<Hypothesis>& h = tr.lastHypotheses();
+  ASSERT_EQ(h.size(), 2u);
+  const Hypothesis& pair = h[0].parts == 2 ? h[0] : h[1];
+  const Hypothesis& single = h[0].parts == 2 ? h[1] : h[0];
+  EXPECT_EQ(pair.parts, 2);
+  EXPECT_EQ(single.parts, 1);
+  EXPECT_NEAR(pair.centroid.x(), 0.0, 0.03);
+  EXPECT_NEAR(pair.centroid.y(), 1.0, 0.03);
+  EXPECT_NEAR((single.centroid - lone).norm(), 0.0, 0.03);
+  // The pair's disc covers both legs: radius >= half the distance plus a leg radius.
+  EXPECT_GE(pair.radius, 0.3 + r - 0.03);
+  ASSERT_EQ(tr.tracks().size(), 2u);
+
+  // Without grouping the same scan gives three hypotheses and three tracks.
+  TrackerOptions o;
+  o.group_person_parts = false;
+  o.birth_gate = o.split_radius;
+  Tracker raw({laser("laser", r)}, o);
+  raw.processFrame(scanOf("laser", 0.0, {{a, r, 1.7}, {b, r, 1.7}, {lone, r, 1.7}}));
+  EXPECT_EQ(raw.lastHypotheses().size(), 3u);
+  EXPECT_EQ(raw.tracks().size(), 3u);
+}
+
+TEST(Tracker, TorsoOfA3DSensorAbsorbsTheLegsItStandsOn) {
+  // A 3D sensor sees a torso (r = 0.16 m, 1.0 m .. 1.7 m) and two legs (r = 0.07 m, up to
+  // 0.8 m) 0.4 m in front of and behind it, apart from the torso by more than the cluster link:
+  // one hypothesis at the torso's centre (the legs do not move it), height 1.7 m.
+  PointCloud c;
+  c.header.stamp = 0.0;
+  c.header.sensor_id = "cloud";
+  auto ring = [&](const Eigen::Vector2d& p, double rr, double z0, double z1) {
+    for (double z = z0; z <= z1 + 1e-9; z += 0.1) {
+      for (int k = 0; k < 36; ++k) {
+        const double an = k * M_PI / 18.0;
+        c.points.emplace_back(static_cast<float>(p.x() + rr * std::cos(an)),
+                              static_cast<float>(p.y() + rr * std::sin(an)),
+                              static_cast<float>(z));
+      }
+    }
+  };
+  const Eigen::Vector2d torso(1.0, 2.0);
+  ring(torso, 0.16, 1.0, 1.7);
+  ring(torso + Eigen::Vector2d(0.45, 0.0), 0.07, 0.2, 0.8);
+  ring(torso - Eigen::Vector2d(0.45, 0.0), 0.07, 0.2, 0.8);
+  Tracker tr({cloud()});
+  ASSERT_EQ(tr.processFrame(c), Status::kSuccess);
+  const std::vector<Hypothesis>& h = tr.lastHypotheses();
+  ASSERT_EQ(h.size(), 1u);
+  EXPECT_EQ(h[0].parts, 3);
+  EXPECT_NEAR((h[0].centroid - torso).norm(), 0.0, 0.02);
+  EXPECT_NEAR(h[0].height, 1.7, 0.051);
+  EXPECT_EQ(tr.tracks().size(), 1u);
+}
+
+TEST(Tracker, DuplicateTrackOfOneBodyIsDeletedAndTheOlderIdKept) {
+  // Two discs 0.6 m apart (across the direction of motion) walk at 0.5 m/s and close the gap
+  // within 0.6 s until they coincide (grouping off, two confirmed tracks): one blob, which
+  // both tracks share (merge rule). They then move alike, and the younger is deleted once it
+  // has duplicated the older for duplicate_time; the older id stays.
+  TrackerOptions o;
+  o.group_person_parts = false;
+  o.birth_gate = o.split_radius;
+  Tracker tr({laser("laser", 0.1)}, o);
+  std::uint64_t older = 0;
+  for (int k = 0; k <= 60; ++k) {
+    const double t = k / 25.0;
+    const Eigen::Vector2d c(-1.0 + 0.5 * t, 1.0);
+    const double gap = k < 10 ? 0.3 : std::max(0.0, 0.3 - 0.02 * (k - 10));
+    std::vector<Disc> d{{c + Eigen::Vector2d(0.0, -gap), 0.1, 1.7}};
+    if (gap > 0.0) d.push_back({c + Eigen::Vector2d(0.0, gap), 0.1, 1.7});
+    tr.processFrame(scanOf("laser", t, d));
+    if (k == 9) {
+      ASSERT_EQ(confirmedTracks(tr).size(), 2u);
+      older = std::min(tr.tracks()[0].id, tr.tracks()[1].id);
+    }
+  }
+  ASSERT_EQ(tr.tracks().size(), 1u);
+  EXPECT_EQ(tr.tracks()[0].id, older);
+}
+
 TEST(Tracker, TrackCapAndStaticMap) {
   TrackerOptions o;
   o.max_tracks = 4;
