@@ -17,6 +17,14 @@ constexpr double kTwoPi = 2.0 * M_PI;
 // below 1e-5 rad); every angular span is widened by it.
 constexpr double kAtanTolerance = 1e-4;
 
+// x - 2 pi floor(x / (2 pi)), i.e. x reduced into [0, 2 pi), as that expression evaluates; for
+// x in [0, 0.999 * 2 pi) the floor is exactly 0 (x / (2 pi) < 0.999 after rounding), so the
+// division is skipped there without changing the result.
+inline double wrapTwoPi(double x) noexcept {
+  if (x >= 0.0 && x < 0.999 * kTwoPi) return x;
+  return x - kTwoPi * std::floor(x / kTwoPi);
+}
+
 // atan(x) for any finite x, error below 1e-5 rad (minimax polynomial on [-1, 1], reflected).
 inline double fastAtan(double x) noexcept {
   const bool inv = std::abs(x) > 1.0;
@@ -155,7 +163,7 @@ void laserScanSets(const LaserScan& scan, const RangeNoiseBound& noise,
         }
         // V: the span lies within the beam angles [angle0, angle0 + span_all] (mod 2 pi).
         double su = a_lo - angle0;
-        su -= kTwoPi * std::floor(su / kTwoPi);
+        su = wrapTwoPi(su);
         const double len = a_hi - a_lo;
         const bool in_fov = su + len <= span_all || (su + kTwoPi >= 0.0 && su + kTwoPi + len <= span_all);
         const bool in_view = in_fov && r_far <= range_max;
@@ -163,7 +171,7 @@ void laserScanSets(const LaserScan& scan, const RangeNoiseBound& noise,
         // Footprint: the beams whose angular cell [a - inc/2, a + inc/2] meets the span, as up to
         // a few index ranges (the span may wrap round the scan's start).
         double sw = a_lo - 0.5 * inc - angle0;
-        sw -= kTwoPi * std::floor(sw / kTwoPi);
+        sw = wrapTwoPi(sw);
         const double lenw = len + inc;
         bool any_all = false, any_obs = false, any_rob = false;
         for (double lo = sw - kTwoPi; lo <= span_all; lo += kTwoPi) {
