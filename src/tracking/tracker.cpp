@@ -92,7 +92,7 @@ struct Tracker::Impl {
 
   Eigen::Matrix2d noise(const Hypothesis& h) const noexcept {
     double s = sigma[static_cast<std::size_t>(h.sensor)];
-    if (opt.group_person_parts && h.parts == 1 && h.radius <= opt.leg_max_radius &&
+    if (opt.group_person_parts && h.parts == 1 && h.radius < opt.single_leg_radius &&
         sensors[static_cast<std::size_t>(h.sensor)].kind == TrackingSensorKind::kLaser2D) {
       s = std::max(s, opt.single_leg_sigma);
     }
@@ -468,6 +468,7 @@ Tracker::Tracker(std::vector<TrackingSensor> sensors, const TrackerOptions& o,
         {"min_body_radius", o.min_body_radius},
         {"leg_max_radius", o.leg_max_radius},
         {"leg_pair_distance", o.leg_pair_distance},
+        {"single_leg_radius", o.single_leg_radius},
         {"torso_min_height", o.torso_min_height},
         {"person_radius", o.person_radius},
         {"duplicate_radius", o.duplicate_radius},

@@ -259,14 +259,16 @@ TEST(Tracker, NonFiniteAndMalformedInputNeverCrash) {
 TEST(Tracker, MovingStaticClassification) {
   const std::uint64_t seed = 11;
   Rng rng(seed);
-  Tracker tr({laser()});
-  const Eigen::Vector2d still(1.0, 1.5), p0(-1.5, 0.5), v(0.6, 0.0);
+  // Bodies of r = 0.2 m (a disc of a leg's size would be measured as a lone leg, with
+  // single_leg_sigma), the standing one where the walking one never occludes it.
+  Tracker tr({laser("laser", 0.2)});
+  const Eigen::Vector2d still(2.0, 1.5), p0(-1.5, 0.5), v(0.6, 0.0);
   int frames = 0, static_ok = 0, moving_ok = 0;
   for (int k = 0; k <= 100; ++k) {
     const double t = k / 25.0;
     // The standing person sways by up to +-1.5 cm.
     const Eigen::Vector2d sway(0.015 * (2 * rng.uniform01() - 1), 0.015 * (2 * rng.uniform01() - 1));
-    tr.processFrame(scanOf("laser", t, {{still + sway, 0.1, 1.7}, {p0 + v * t, 0.1, 1.7}}));
+    tr.processFrame(scanOf("laser", t, {{still + sway, 0.2, 1.7}, {p0 + v * t, 0.2, 1.7}}));
     if (t < 1.0) continue;
     const auto c = confirmedTracks(tr);
     ASSERT_EQ(c.size(), 2u) << "seed " << seed << " frame " << k;

@@ -82,10 +82,13 @@ struct TrackerOptions {
   /// White-acceleration noise density q [m^2/s^3]: the velocity's random walk grows by
   /// sqrt(q t). Larger follows turns and stops faster, smaller gives tighter velocities and
   /// predicted areas.
-  double acceleration_noise = 0.1;
-  /// Default measurement standard deviation per axis by sensor kind [m].
+  double acceleration_noise = 0.3;
+  /// Default measurement standard deviation per axis by sensor kind [m]. A depth camera's
+  /// whole-body component (legs, arms and torso seen from above and in front) scatters about
+  /// the footprint centre by about 0.15 m rms in the simulated scenes, a laser's leg pair by
+  /// 0.015 m (lone legs: single_leg_sigma).
   double laser_sigma = 0.05;
-  double depth_sigma = 0.05;
+  double depth_sigma = 0.15;
   double cloud_sigma = 0.04;
   /// Default surface-bias corrections by sensor kind [m] (2 r / pi for a leg of r = 0.07 m and
   /// a torso of r = 0.16 m).
@@ -117,10 +120,13 @@ struct TrackerOptions {
   double leg_pair_distance = 0.8;   ///< [m], >= 0
   double torso_min_height = 1.0;    ///< [m above the floor], >= 0
   double person_radius = 0.5;       ///< [m], >= 0
-  /// Measurement standard deviation per axis of a laser hypothesis that is a single leg-sized
-  /// component (parts == 1, radius <= leg_max_radius): it may be one leg of a walking person
-  /// whose other leg is occluded, up to half a step from the person's centre [m], > 0.
-  double single_leg_sigma = 0.15;
+  /// Measurement standard deviation per axis of a laser hypothesis that is a single component
+  /// no larger than one leg (parts == 1, radius below single_leg_radius): it may be one leg of a
+  /// walking person whose other leg is occluded, up to half a step from the person's centre
+  /// [m], > 0. (In the simulated scenes such lone legs are off by 0.3 m rms, a leg pair's
+  /// midpoint by 0.015 m, legs together in one wider component by 0.03 m.)
+  double single_leg_sigma = 0.3;
+  double single_leg_radius = 0.15;  ///< [m], >= 0
 
   // ---- splits and merges --------------------------------------------------------------------
   /// Split: an unassigned hypothesis whose centroid is within this of a hypothesis assigned to
@@ -169,7 +175,7 @@ struct TrackerOptions {
   /// Significance level alpha of the moving test: moving if v^T P_vv^-1 v exceeds the chi-square
   /// (2 dof) quantile 1 - alpha (0.05: 5.99) AND |v| >= min_moving_speed. In (0, 1).
   double moving_significance = 0.05;
-  double min_moving_speed = 0.15;  ///< [m/s], >= 0
+  double min_moving_speed = 0.25;  ///< [m/s], >= 0 (people walk at 0.6 m/s or faster)
 
   // ---- prediction ---------------------------------------------------------------------------
   double prediction_horizon = 1.0;  ///< [s], >= 0
