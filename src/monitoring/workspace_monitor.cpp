@@ -505,15 +505,14 @@ Status WorkspaceMonitor::distance(const MonitorSnapshot& snapshot, MonitorDistan
     region = Eigen::AlignedBox3d(region.min() - margin, region.max() + margin);
     const Eigen::AlignedBox3d whole(model.grid().origin, model.grid().maxCorner());
     region = region.intersection(whole);
-    Status s1 = Status::kInvalidInput, s2 = Status::kInvalidInput;
-    if (!region.isEmpty()) {
-      s1 = m.obstacle_field.build(model, UnknownSpace::kFreeLessConservative, region);
-      s2 = m.unknown_field.build(model, UnknownSpace::kObstacleOutsideRobotShadow, region);
-    } else {
-      // The robot is outside the monitored volume: everything near it is unknown.
-      s1 = m.obstacle_field.build(model, UnknownSpace::kFreeLessConservative);
-      s2 = m.unknown_field.build(model, UnknownSpace::kObstacleOutsideRobotShadow);
-    }
+    // The obstacle field covers the whole grid: a region build counts the region's boundary as
+    // obstacle, which would put an obstacle at the volume's floor under the platform. Under the
+    // unknown-space policy the outside of the grid is obstacle anyway, so a region suffices.
+    const Status s1 = m.obstacle_field.build(model, UnknownSpace::kFreeLessConservative);
+    const Status s2 =
+        region.isEmpty() ? m.unknown_field.build(model, UnknownSpace::kObstacleOutsideRobotShadow)
+                         : m.unknown_field.build(model, UnknownSpace::kObstacleOutsideRobotShadow,
+                                                 region);
     if (s1 != Status::kSuccess || s2 != Status::kSuccess) {
       m.field_model = nullptr;
       return Status::kInvalidInput;

@@ -109,7 +109,7 @@ void checkSeeds(const std::vector<int>& seeds) {
     const SceneEvaluation ev = testing::evaluateScene(rs, 10);
     ASSERT_EQ(ev.update_status, Status::kSuccess) << "seed " << seed;
     EXPECT_LT(ev.truth_time_error, 1e-9) << "seed " << seed << ": truth not at the fusion time";
-    EXPECT_GT(ev.truly_occupied, 1000U) << "seed " << seed;  // at least the floor layer
+    EXPECT_GT(ev.truly_occupied, 0U) << "seed " << seed;  // every scene has obstacles in the volume
     EXPECT_EQ(ev.violations, 0U) << "seed " << seed << " (" << toString(rs.family)
                                  << "): truly occupied voxels labelled free";
     for (const std::string& r : ev.violation_reports) ADD_FAILURE() << r;
@@ -163,23 +163,27 @@ TEST(ConservativeMonitoring, NoTrueObstacleIsFreeAmongBoxesPolesAndMixedClutter)
   checkSeeds({2, 3, 4});
 }
 
-// Negative control: the check finds what a wrong monitor gets wrong. With the Kinects' mounts
-// believed 15 cm further along their optical axes than they are (a calibration error larger than
-// every margin), the certified free space reaches 15 cm into the surfaces they see, the floor
-// among them, and the check reports those voxels.
-TEST(ConservativeMonitoring, TheCheckCatchesAMiscalibratedSensor) {
-  const std::uint64_t seed = 2;
-  RandomScene rs = generator().generate(seed);
-  const SceneEvaluation ev = testing::evaluateScene(rs, 1, [](SensorFrame& frame) {
-    if (auto* image = std::get_if<DepthImage>(&frame)) {
-      image->header.mount.mount_T_sensor.translate(Eigen::Vector3d(0.0, 0.0, 0.15));
+// Negative control: the check finds what a wrong monitor gets wrong. With the Kinects' depths
+// scaled 20 % too long (a depth calibration error far beyond every noise margin), the certified
+// free space reaches into the surfaces they see, and the check reports those voxels.
+TEST(ConservativeMonitoring, TheCheckCatchesAMiscalibratedDepthScale) {
+  std::size_t violations = 0;
+  for (const std::uint64_t seed : {0U, 1U, 4U}) {  // scenes with people before the Kinects
+    RandomScene rs = generator().generate(seed);
+    const SceneEvaluation ev = testing::evaluateScene(rs, 1, [](SensorFrame& frame) {
+      if (auto* image = std::get_if<DepthImage>(&frame)) {
+        for (float& d : image->depth) d *= 1.2f;  // a depth scale 20 % too long
+      }
+    });
+    ASSERT_EQ(ev.update_status, Status::kSuccess);
+    violations += ev.violations;
+    if (!ev.violation_reports.empty()) {
+      std::printf("negative control (Kinect depths 20 %% too long), seed %llu: %zu violations, e.g. %s\n",
+                  static_cast<unsigned long long>(seed), ev.violations,
+                  ev.violation_reports[0].c_str());
     }
-  });
-  ASSERT_EQ(ev.update_status, Status::kSuccess);
-  EXPECT_GT(ev.violations, 0U) << "seed " << seed;
-  ASSERT_FALSE(ev.violation_reports.empty());
-  std::printf("negative control (Kinects 15 cm off), seed %llu: %zu violations, e.g. %s\n",
-              static_cast<unsigned long long>(seed), ev.violations, ev.violation_reports[0].c_str());
+  }
+  EXPECT_GT(violations, 0U);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "common/sim_monitoring.hpp"
 #include "common/test_helpers.hpp"
@@ -111,9 +112,20 @@ TEST(WorkspaceMonitor, DistanceIsBelowTheTrueDistancePlusOneVoxelDiagonal) {
   const sim::GroundTruth truth = f.world->truth();
   double true_min = truth.min_person_distance;
   for (const auto& b : truth.bodies) true_min = std::min(true_min, b.robot_distance);
-  for (const auto& o : truth.objects) true_min = std::min(true_min, o.robot_distance);
+  // The floor lies below the monitored volume (which starts 5 cm above it): not an obstacle.
+  for (const auto& o : truth.objects) {
+    if (o.name != "floor") true_min = std::min(true_min, o.robot_distance);
+  }
   const double diagonal = std::sqrt(3.0) * f.monitor->grid().resolution;
   EXPECT_LE(d.obstacles.minimum.distance, true_min + diagonal);
+  std::printf("distance: platform %.3f m, manipulator %.3f m, with unknown space %.3f / %.3f m, "
+              "true minimum %.3f m\n",
+              d.obstacles.platform_minimum.distance, d.obstacles.manipulator_minimum.distance,
+              d.including_unknown.platform_minimum.distance,
+              d.including_unknown.manipulator_minimum.distance, true_min);
+  // The floor under the platform is no obstacle; nothing else is as near as it (the platform's
+  // nearest obstacle in this scene is over 0.2 m away, so even the lower bound stays positive).
+  EXPECT_GT(d.obstacles.platform_minimum.distance, 0.1);
   // Unknown space only adds obstacles.
   EXPECT_LE(d.including_unknown.minimum.distance, d.obstacles.minimum.distance);
   // Nearest points: the obstacle point is at the reported distance from the robot point, or

@@ -35,8 +35,10 @@ struct MonitoredSensor {
 /// Parameters of the monitor.
 struct WorkspaceMonitorOptions {
   /// The monitored volume: a box in the platform's base frame (the model root for a robot
-  /// without a planar base) [m].
-  Eigen::Vector3d volume_center = Eigen::Vector3d(0.0, 0.0, 1.25);
+  /// without a planar base) [m]. By default 4 m x 4 m x 2.5 m from 5 cm above the floor: the
+  /// floor the platform stands on is not an obstacle, and obstacles lower than that are left to
+  /// the 2D laser scanners' protective fields and to tracking.
+  Eigen::Vector3d volume_center = Eigen::Vector3d(0.0, 0.0, 1.30);
   Eigen::Vector3d volume_extent = Eigen::Vector3d(4.0, 4.0, 2.5);
   double resolution = 0.05;  ///< Voxel edge [m]
   FusionOptions fusion;
@@ -86,7 +88,8 @@ struct MonitorSnapshot {
 /// only within WorkspaceMonitorOptions::distance_range of the robot (beyond it they are at most
 /// that range).
 struct MonitorDistance {
-  /// To the obstacle voxels: occupied and occluded (UnknownSpace::kFreeLessConservative).
+  /// To the obstacle voxels: occupied and occluded (UnknownSpace::kFreeLessConservative; space
+  /// outside the monitored volume does not count).
   RobotDistanceResult obstacles;
   /// To obstacle voxels and unknown space outside the robot's own shadow, the space outside
   /// the monitored volume included (UnknownSpace::kObstacleOutsideRobotShadow): the speed
