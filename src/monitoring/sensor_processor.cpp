@@ -155,12 +155,50 @@ struct SensorProcessor::Impl {
         u1 = std::min(W - 1, static_cast<int>(std::floor(uh)));
         v0 = std::max(0, static_cast<int>(std::ceil(vl)));
         v1 = std::min(H - 1, static_cast<int>(std::floor(vh)));
+      } else if (zmin > 1e-3) {
+        // The sphere reaches the camera plane, but only its part at depth >= zmin (range_min:
+        // nearer pixels are invalid) can hold candidates; x / z over the box [c - r, c + r] cut
+        // to z >= zmin bounds their projection (extremes at its corners).
+        const double xl = std::min((c.x() - r) / zmin, (c.x() - r) / zmax);
+        const double xh = std::max((c.x() + r) / zmin, (c.x() + r) / zmax);
+        const double yl = std::min((c.y() - r) / zmin, (c.y() - r) / zmax);
+        const double yh = std::max((c.y() + r) / zmin, (c.y() + r) / zmax);
+        const double ul = K.fx * xl + K.cx - 1.0, uh = K.fx * xh + K.cx + 1.0;
+        const double vl = K.fy * yl + K.cy - 1.0, vh = K.fy * yh + K.cy + 1.0;
+        if (uh < 0.0 || vh < 0.0 || ul > W - 1 || vl > H - 1) continue;
+        u0 = std::max(0, static_cast<int>(std::ceil(std::max(ul, -1.0))));
+        u1 = std::min(W - 1, static_cast<int>(std::floor(std::min(uh, static_cast<double>(W)))));
+        v0 = std::max(0, static_cast<int>(std::ceil(std::max(vl, -1.0))));
+        v1 = std::min(H - 1, static_cast<int>(std::floor(std::min(vh, static_cast<double>(H)))));
       }
       const double r2 = r * r;
+      // Per row (ray directions w = (x, y_v, 1), x = (u - cx) / fx) the rays that pass within r
+      // of c are those with (|c|^2 - r^2) |w|^2 - (c.w)^2 <= 0, a quadratic A x^2 - 2 a b x +
+      // (C k - b^2) <= 0 with A = c_y^2 + c_z^2 - r^2 > 0 for a sphere in front of the camera:
+      // an interval of u, widened by a pixel (rounding). Rows where the quadratic has no root
+      // hold no pixel of the sphere. Near-degenerate cases keep the rectangle's row.
+      const bool in_front = c.z() - r > 1e-3;
+      const double C = c.squaredNorm() - r2;
+      const double A = c.y() * c.y() + c.z() * c.z() - r2;
+      const bool row_intervals = in_front && A > 1e-3 * c.squaredNorm();
       for (int v = v0; v <= v1; ++v) {
         const double ry = (v - K.cy) / K.fy;
         const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
-        for (int u = u0; u <= u1; ++u) {
+        int ru0 = u0, ru1 = u1;
+        if (row_intervals) {
+          const double k = ry * ry + 1.0;
+          const double a = c.x(), b = c.y() * ry + c.z();
+          const double disc = a * a * b * b - A * (C * k - b * b);
+          if (disc < 0.0) continue;
+          const double sq = std::sqrt(disc);
+          const double xl = (a * b - sq) / A, xh = (a * b + sq) / A;
+          const double ul = K.fx * xl + K.cx, uh = K.fx * xh + K.cx;
+          const double pad = 1.0 + 1e-6 * (std::abs(ul) + std::abs(uh));
+          if (uh + pad < static_cast<double>(u0) || ul - pad > static_cast<double>(u1)) continue;
+          ru0 = std::max(u0, static_cast<int>(std::floor(ul - pad)));
+          ru1 = std::min(u1, static_cast<int>(std::ceil(uh + pad)));
+        }
+        for (int u = ru0; u <= ru1; ++u) {
           const std::size_t idx = row + static_cast<std::size_t>(u);
           if (cls[idx] != RayClass::kObstacle || scratch.tested[idx] != 0) continue;
           const double d = image.depth[idx];

@@ -468,16 +468,29 @@ TEST(SensorSets, SelfFilterFindsEveryRobotPixelFromAnyViewpoint) {
   const double seen = radius - 0.002;
   const std::uint64_t seed = 77;
   Rng rng(seed);
-  std::size_t robot_pixels = 0;
-  for (int trial = 0; trial < 16; ++trial) {
+  std::size_t robot_pixels = 0, crossing = 0;
+  for (int trial = 0; trial < 24; ++trial) {
     SCOPED_TRACE(::testing::Message() << "seed " << seed << " trial " << trial);
-    // 0.45 m .. 2 m from the centre, looking at a point up to 0.35 m beside it.
+    // 0.25 m .. 2 m from the centre, looking at a point up to 0.35 m (every third trial 0.9 m)
+    // beside it: the padded sphere lies in front of the camera or reaches its plane.
     Eigen::Vector3d dir(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-0.6, 0.6));
     if (dir.head<2>().norm() < 0.3) dir.x() += 0.5;
-    const Eigen::Vector3d eye = centre + rng.uniform(0.45, 2.0) * dir.normalized();
-    const Eigen::Vector3d target =
+    dir.normalize();
+    const Eigen::Vector3d eye = centre + rng.uniform(0.25, 2.0) * dir;
+    Eigen::Vector3d target =
         centre + Eigen::Vector3d(rng.uniform(-0.35, 0.35), rng.uniform(-0.35, 0.35), rng.uniform(-0.3, 0.3));
-    const Eigen::Isometry3d cam = lookAt(eye, target);
+    if (trial % 4 == 0) {
+      // 0.3 m away, looking about 80 deg past the centre: the sphere reaches the image side.
+      const Eigen::Vector3d side = Eigen::Vector3d(-dir.y(), dir.x(), 0.0).normalized();
+      const Eigen::Vector3d near_eye = centre + 0.3 * dir;
+      target = near_eye + side - 0.2 * dir;
+      target.z() = near_eye.z();
+      const Eigen::Isometry3d probe = lookAt(near_eye, target);
+      if ((probe.inverse() * centre).z() - radius - pad <= 1e-3) {
+        ++crossing;
+      }
+    }
+    const Eigen::Isometry3d cam = lookAt(trial % 4 == 0 ? Eigen::Vector3d(centre + 0.3 * dir) : eye, target);
     DepthImage img;
     img.intrinsics = s.K;
     img.range_min = 0.1;
@@ -510,7 +523,8 @@ TEST(SensorSets, SelfFilterFindsEveryRobotPixelFromAnyViewpoint) {
       robot_pixels += want == RayClass::kRobot;
     }
   }
-  EXPECT_GT(robot_pixels, 16u * 200u);
+  EXPECT_GT(robot_pixels, 24u * 100u);
+  EXPECT_GT(crossing, 0u);  // some views see the sphere reach the camera plane
 }
 
 TEST(SensorSets, NoiseMarginKeepsVoxelsJustInFrontOfASurfaceNonFree) {
