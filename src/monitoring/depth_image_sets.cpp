@@ -122,6 +122,13 @@ inline void narrowToHalfSpace(double a, double b, double c, int n, int& lo, int&
   }
 }
 
+// floor(x) for |x| < 2^31 (truncation corrected for negative non-integers): the same value as
+// std::floor, without its general-range code path.
+inline int floorSmall(float x) noexcept {
+  const int t = static_cast<int>(x);
+  return t - (x < static_cast<float>(t) ? 1 : 0);
+}
+
 // A half-space n.q >= c of the camera frame and the maximum of n.q over the cube of voxel
 // (i, j, k) written as a0 + i b + j by + k bz.
 struct RowHalfSpace {
@@ -405,10 +412,11 @@ void depthImageSets(const DepthImage& image, const RangeNoiseBound& noise,
         // Footprint: every pixel whose area [u - 1/2, u + 1/2) x [v - 1/2, v + 1/2) meets the
         // bounding rectangle of the projected corners (a superset of the pixels whose ray
         // passes through the cube).
-        const int u0 = static_cast<int>(std::floor(std::max(umin, -1.0f) + 0.5f));
-        const int u1 = static_cast<int>(std::floor(std::min(umax, u_hi_img + 1.0f) + 0.5f));
-        const int v0 = static_cast<int>(std::floor(std::max(vmin, -1.0f) + 0.5f));
-        const int v1 = static_cast<int>(std::floor(std::min(vmax, v_hi_img + 1.0f) + 0.5f));
+        // (The arguments lie in [-1/2, W + 1] and [-1/2, H + 1] after the checks above.)
+        const int u0 = floorSmall(std::max(umin, -1.0f) + 0.5f);
+        const int u1 = floorSmall(std::min(umax, u_hi_img + 1.0f) + 0.5f);
+        const int v0 = floorSmall(std::max(vmin, -1.0f) + 0.5f);
+        const int v1 = floorSmall(std::min(vmax, v_hi_img + 1.0f) + 0.5f);
         const bool in_view = zhi <= zmax_view && umin >= u_lo_img && umax <= u_hi_img &&
                              vmin >= v_lo_img && vmax <= v_hi_img;
         if (in_view) set |= kSetV;
