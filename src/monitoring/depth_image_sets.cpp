@@ -86,6 +86,13 @@ bool MinPyramid::anyAtMost(int u0, int v0, int u1, int v1, float threshold) cons
   v1 = std::min(v1, height_ - 1);
   if (u0 > u1 || v0 > v1) return false;
   if (!(globalMin() <= threshold)) return false;
+  // A pixel of the rectangle at or below the threshold makes the descent below answer yes (the
+  // cells holding it are never dropped): its centre pixel decides at once behind surfaces.
+  const int um = (u0 + u1) / 2, vm = (v0 + v1) / 2;
+  if (data_[static_cast<std::size_t>(vm) * static_cast<std::size_t>(width_) +
+            static_cast<std::size_t>(um)] <= threshold) {
+    return true;
+  }
   int level = 0;
   while ((u1 >> level) - (u0 >> level) > 1 || (v1 >> level) - (v0 >> level) > 1) ++level;
   const int stop = std::max(level - kRefineLevels, 0);
