@@ -44,7 +44,26 @@ bool finitePose(const Eigen::Isometry3d& T) noexcept { return T.matrix().allFini
 struct Sphere {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   double radius = 0.0;
+  // For a padded sphere or capsule link shape (or attached object): its axis segment [a, b]
+  // (world frame) and the square of its padded radius less kSurelyInsideMargin; a point this
+  // close to the segment lies inside the padded shape by more than the classifier's rounding,
+  // so the classifier labels it robot. inner2 < 0: no such shortcut.
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  double inner2 = -1.0;
 };
+
+// Margin of the surely-inside shortcut [m]: far above the rounding of the classifier's float
+// pre-checks (which carry 1e-5 m of slack) and of its double distance test.
+constexpr double kSurelyInsideMargin = 1e-4;
+
+// Squared distance of p from the segment [a, b].
+inline double segmentDistance2(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                               const Eigen::Vector3d& b) noexcept {
+  const Eigen::Vector3d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0.0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).squaredNorm();
+}
 
 // Slack on the pre-selecting spheres: they only choose the rays that the exact classifier tests.
 inline double slackRadius(double r) noexcept { return r * 1.001 + 1e-4; }
@@ -100,7 +119,18 @@ struct SensorProcessor::Impl {
         }
       }
       if (spheres.size() < spheres.capacity()) {
-        spheres.push_back({p.world_T_shape.translation(), slackRadius(r + p.padding + extra)});
+        Sphere sp;
+        sp.center = p.world_T_shape.translation();
+        sp.radius = slackRadius(r + p.padding + extra);
+        const Shape& shape = *p.shape;
+        if (shape.type == ShapeType::kSphere || shape.type == ShapeType::kCapsule) {
+          const double half = shape.type == ShapeType::kCapsule ? 0.5 * shape.length : 0.0;
+          sp.a = p.world_T_shape * Eigen::Vector3d(0.0, 0.0, -half);
+          sp.b = p.world_T_shape * Eigen::Vector3d(0.0, 0.0, half);
+          const double inner = shape.radius + p.padding + extra - kSurelyInsideMargin;
+          sp.inner2 = inner > 0.0 ? inner * inner : -1.0;
+        }
+        spheres.push_back(sp);
       }
     }
     for (const Sphere& s : target_spheres) {
@@ -134,6 +164,7 @@ struct SensorProcessor::Impl {
     const Eigen::Isometry3d sensor_T_world = world_T_sensor.inverse();
     for (const Sphere& sw : spheres) {
       const Eigen::Vector3d c = sensor_T_world * sw.center;
+      const Eigen::Vector3d seg_a = sensor_T_world * sw.a, seg_b = sensor_T_world * sw.b;
       const double r = sw.radius;
       const double zmin = std::max(c.z() - r, image.range_min), zmax = c.z() + r;
       if (zmax < image.range_min) continue;
@@ -206,6 +237,10 @@ struct SensorProcessor::Impl {
           const Eigen::Vector3d p((u - K.cx) / K.fx * d, ry * d, d);
           if ((p - c).squaredNorm() > r2) continue;
           scratch.tested[idx] = 1;
+          if (sw.inner2 >= 0.0 && segmentDistance2(p, seg_a, seg_b) <= sw.inner2) {
+            cls[idx] = RayClass::kRobot;  // surely inside: the classifier says robot
+            continue;
+          }
           if (isRobotPoint(world_T_sensor * p)) cls[idx] = RayClass::kRobot;
         }
       }

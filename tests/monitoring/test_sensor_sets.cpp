@@ -527,6 +527,75 @@ TEST(SensorSets, SelfFilterFindsEveryRobotPixelFromAnyViewpoint) {
   EXPECT_GT(crossing, 0u);  // some views see the sphere reach the camera plane
 }
 
+TEST(SensorSets, SelfFilterAgreesWithTheClassifierAroundCapsulesAndSpheres) {
+  // Points scattered in depth around a capsule link and a sphere link (inside, on and beyond
+  // their padded surfaces): every pixel's class must be the classifier's verdict on its point
+  // (robot iff the classifier labels it robot), whatever shortcut the self-filter takes.
+  KinematicTreeDescription d;
+  d.name = "capsule_robot";
+  KinematicTreeDescription::Link base;
+  base.name = "base";
+  CollisionGeometry capsule;
+  capsule.shape = Shape::capsule(0.08, 0.4);
+  capsule.link_T_shape = Eigen::Translation3d(0.5, 0.5, 0.5) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 1, 0).normalized());
+  base.collision.push_back(capsule);
+  CollisionGeometry ball;
+  ball.shape = Shape::sphere(0.1);
+  ball.link_T_shape.translation() = Eigen::Vector3d(0.5, 0.2, 0.6);
+  base.collision.push_back(ball);
+  d.links = {base};
+  const KinematicTreeModel model(d);
+  const KinematicsData data = fk(model);
+  TwoSensorScene s;
+  SensorProcessingOptions opt;
+  opt.noise = s.noise;
+  opt.self_filter_padding = 0.02;
+  RobotPointClassifier classifier(model, PointClassifierOptions{opt.self_filter_padding});
+  ASSERT_EQ(classifier.setConfiguration(data, nullptr), Status::kSuccess);
+  const std::uint64_t seed = 99;
+  Rng rng(seed);
+  std::size_t robot = 0, near_misses = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " trial " << trial);
+    const Eigen::Vector3d eye(rng.uniform(-0.5, 1.5), rng.uniform(-0.8, -0.3), rng.uniform(0.2, 1.0));
+    const Eigen::Isometry3d cam = lookAt(eye, Eigen::Vector3d(0.5, 0.4, 0.55));
+    DepthImage img;
+    img.intrinsics = s.K;
+    img.range_min = 0.1;
+    img.range_max = 4.0;
+    img.header.world_T_sensor = cam;
+    img.depth.resize(static_cast<std::size_t>(s.K.width * s.K.height));
+    const double z_mid = (cam.inverse() * Eigen::Vector3d(0.5, 0.4, 0.55)).z();
+    for (float& z : img.depth) z = static_cast<float>(z_mid + rng.uniform(-0.35, 0.35));
+    SensorProcessor proc(model, s.grid, opt);
+    SensorVoxelSets sets(s.grid);
+    std::vector<RayClass> cls;
+    ASSERT_EQ(proc.process(img, data, nullptr, cam, Eigen::Isometry3d::Identity(), sets, &cls),
+              Status::kSuccess);
+    for (int v = 0; v < s.K.height; ++v) {
+      for (int u = 0; u < s.K.width; ++u) {
+        const std::size_t p = static_cast<std::size_t>(v * s.K.width + u);
+        const Eigen::Vector3d pw = cam * (s.K.ray(u, v) * static_cast<double>(img.depth[p]));
+        const bool is_robot = classifier.classifyPoint(pw) != PointLabel::kOther;
+        ASSERT_EQ(cls[p], is_robot ? RayClass::kRobot : RayClass::kObstacle) << "pixel " << u << " " << v;
+        robot += is_robot;
+      }
+    }
+    // Non-robot points within 2 cm of the padded shapes exist in every view.
+    RobotPointClassifier wider(model, PointClassifierOptions{opt.self_filter_padding + 0.02});
+    ASSERT_EQ(wider.setConfiguration(data, nullptr), Status::kSuccess);
+    for (int v = 0; v < s.K.height; ++v) {
+      for (int u = 0; u < s.K.width; ++u) {
+        const std::size_t p = static_cast<std::size_t>(v * s.K.width + u);
+        const Eigen::Vector3d pw = cam * (s.K.ray(u, v) * static_cast<double>(img.depth[p]));
+        if (cls[p] == RayClass::kObstacle && wider.classifyPoint(pw) != PointLabel::kOther) ++near_misses;
+      }
+    }
+  }
+  EXPECT_GT(robot, 500u);
+  EXPECT_GT(near_misses, 100u);
+}
+
 TEST(SensorSets, NoiseMarginKeepsVoxelsJustInFrontOfASurfaceNonFree) {
   // Camera frame = grid frame; a wall facing the camera at depth 2.03 m over the whole image.
   VoxelGridSpec g;
