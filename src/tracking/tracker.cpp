@@ -68,6 +68,7 @@ struct Tracker::Impl {
   std::vector<double> cost;
   std::vector<int> nearest;  ///< Per hypothesis: nearest leg-sized partner, -1
   std::vector<int> partner;  ///< Per hypothesis: grouped into this one, -1
+  std::vector<int> owner;    ///< Per hypothesis: nearest confirmed track, -1
 
   Impl(std::vector<TrackingSensor> s, const TrackerOptions& o, std::vector<ObstacleGridSensor> gs,
        std::shared_ptr<const RobotModel> m)
@@ -112,10 +113,27 @@ struct Tracker::Impl {
 
   /// Person-level hypotheses (TrackerOptions::group_person_parts): leg pairing, then torso
   /// absorption; the grouped-away hypotheses are removed from `hyps`. Allocation-free.
-  void groupPersonParts() noexcept {
+  void groupPersonParts(std::size_t nt) noexcept {
     const std::size_t nh = hyps.size();
     if (nh < 2) return;
-    for (std::size_t j = 0; j < nh; ++j) partner[j] = -1;
+    for (std::size_t j = 0; j < nh; ++j) {
+      partner[j] = -1;
+      // The confirmed track nearest to the component (within leg_track_radius), -1.
+      owner[j] = -1;
+      double best = opt.leg_track_radius;
+      for (std::size_t i = 0; i < nt; ++i) {
+        if (!eligible[i] || !tracks[i].confirmed()) continue;
+        const double d = (pred[i].position() - hyps[j].centroid).norm();
+        if (d <= best) {
+          best = d;
+          owner[j] = static_cast<int>(i);
+        }
+      }
+    }
+    // Two legs nearest to different confirmed tracks belong to different people.
+    auto compatible = [&](std::size_t j, std::size_t k) {
+      return owner[j] < 0 || owner[k] < 0 || owner[j] == owner[k];
+    };
     // 1. Mutual nearest leg-sized pairs within leg_pair_distance, in rounds.
     const double dmax = opt.leg_pair_distance;
     for (int round = 0; round < 8; ++round) {
@@ -124,7 +142,7 @@ struct Tracker::Impl {
         if (partner[j] != -1 || !legSized(hyps[j])) continue;
         double best = dmax;
         for (std::size_t k = 0; k < nh; ++k) {
-          if (k == j || partner[k] != -1 || !legSized(hyps[k])) continue;
+          if (k == j || partner[k] != -1 || !legSized(hyps[k]) || !compatible(j, k)) continue;
           const double d = (hyps[k].centroid - hyps[j].centroid).norm();
           if (d <= best) {
             best = d;
@@ -468,6 +486,7 @@ Tracker::Tracker(std::vector<TrackingSensor> sensors, const TrackerOptions& o,
         {"min_body_radius", o.min_body_radius},
         {"leg_max_radius", o.leg_max_radius},
         {"leg_pair_distance", o.leg_pair_distance},
+        {"leg_track_radius", o.leg_track_radius},
         {"single_leg_radius", o.single_leg_radius},
         {"torso_min_height", o.torso_min_height},
         {"person_radius", o.person_radius},
@@ -539,6 +558,7 @@ Tracker::Tracker(std::vector<TrackingSensor> sensors, const TrackerOptions& o,
   m.hyp_consumed.resize(nh);
   m.nearest.resize(nh);
   m.partner.resize(nh);
+  m.owner.resize(nh);
   m.cost.resize(nt * nh);
   m.solver.reserve(o.max_tracks, o.grid.max_hypotheses);
 }
@@ -629,10 +649,9 @@ Status Tracker::processFrame(const SensorFrame& frame, const FrameContext& ctx) 
   m.newest = std::max(m.newest, t);
   ++m.stats.frames_processed;
   m.grid.extractHypotheses(s, m.hyps);
-  if (m.opt.group_person_parts) m.groupPersonParts();
 
   // Prediction of every track to the measurement time.
-  const std::size_t nt = m.tracks.size(), nh = m.hyps.size();
+  const std::size_t nt = m.tracks.size();
   for (std::size_t i = 0; i < nt; ++i) {
     const Track& tr = m.tracks[i];
     m.eligible[i] = t >= tr.last_update;
@@ -644,6 +663,8 @@ Status Tracker::processFrame(const SensorFrame& frame, const FrameContext& ctx) 
       ++m.stats.late_updates_skipped;
     }
   }
+  if (m.opt.group_person_parts) m.groupPersonParts(nt);
+  const std::size_t nh = m.hyps.size();
   for (std::size_t j = 0; j < nh; ++j) {
     m.hyp_track[j] = -1;
     m.hyp_shared[j] = 0;

@@ -434,6 +434,42 @@ TEST(Tracker, LegPairBecomesOnePersonHypothesisAtTheMidpoint) {
   EXPECT_EQ(raw.tracks().size(), 3u);
 }
 
+TEST(Tracker, LegsNearestToDifferentTracksAreNotPaired) {
+  // Two people side by side, legs 0.4 m apart: tracks at -0.6 and 0.4. Then both step wide
+  // (legs 0.6 m apart): A's right leg (-0.3) and B's left leg (0.1) are 0.4 m apart, each
+  // other's nearest, but nearest to different tracks: the pairs stay A's and B's.
+  const double r = 0.07;
+  Tracker tr({laser("laser", r)});
+  auto legs = [&](double a0, double a1, double b0, double b1) {
+    return std::vector<Disc>{{{a0, 1.0}, r, 1.7}, {{a1, 1.0}, r, 1.7}, {{b0, 1.0}, r, 1.7},
+                             {{b1, 1.0}, r, 1.7}};
+  };
+  for (int k = 0; k < 10; ++k) tr.processFrame(scanOf("laser", k / 25.0, legs(-0.8, -0.4, 0.2, 0.6)));
+  ASSERT_EQ(confirmedTracks(tr).size(), 2u);
+  tr.processFrame(scanOf("laser", 10 / 25.0, legs(-0.9, -0.3, 0.1, 0.7)));
+  const std::vector<Hypothesis>& h = tr.lastHypotheses();
+  ASSERT_EQ(h.size(), 2u);
+  const double x0 = std::min(h[0].centroid.x(), h[1].centroid.x());
+  const double x1 = std::max(h[0].centroid.x(), h[1].centroid.x());
+  EXPECT_NEAR(x0, -0.6, 0.03);
+  EXPECT_NEAR(x1, 0.4, 0.03);
+  EXPECT_EQ(h[0].parts, 2);
+  EXPECT_EQ(h[1].parts, 2);
+  EXPECT_EQ(tr.tracks().size(), 2u);
+
+  // Without the track context (leg_track_radius 0) the inner legs pair up at -0.1.
+  TrackerOptions o;
+  o.leg_track_radius = 0.0;
+  Tracker blind({laser("laser", r)}, o);
+  for (int k = 0; k < 10; ++k) blind.processFrame(scanOf("laser", k / 25.0, legs(-0.8, -0.4, 0.2, 0.6)));
+  blind.processFrame(scanOf("laser", 10 / 25.0, legs(-0.9, -0.3, 0.1, 0.7)));
+  int inner = 0;
+  for (const Hypothesis& q : blind.lastHypotheses()) {
+    if (q.parts == 2 && std::abs(q.centroid.x() + 0.1) < 0.03) ++inner;
+  }
+  EXPECT_EQ(inner, 1);
+}
+
 TEST(Tracker, TorsoOfA3DSensorAbsorbsTheLegsItStandsOn) {
   // A 3D sensor sees a torso (r = 0.16 m, 1.0 m .. 1.7 m) and two legs (r = 0.07 m, up to
   // 0.8 m) 0.4 m in front of and behind it, apart from the torso by more than the cluster link:

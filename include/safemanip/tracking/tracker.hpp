@@ -107,7 +107,10 @@ struct TrackerOptions {
   ///    most leg_pair_distance apart become one hypothesis at the midpoint of their centroids
   ///    (not point-weighted: how many points each leg returns depends on the view, not on where
   ///    the person is). A walking person's legs at the laser plane are up to a step length
-  ///    apart (0.415 x height: about 0.7 m).
+  ///    apart (0.415 x height: about 0.7 m). Two components whose nearest confirmed tracks
+  ///    (predicted to the frame's time, within leg_track_radius) differ are never paired: when
+  ///    two people pass each other, a leg of one is often nearer to a leg of the other than to
+  ///    its own other leg.
   /// 2. Torso absorption (3D sensors): a component whose height is at least torso_min_height is
   ///    a torso; every other component whose centroid lies within person_radius of a torso's
   ///    centroid (the nearest torso) joins it, and the torso's centroid stays (the reference
@@ -118,6 +121,7 @@ struct TrackerOptions {
   bool group_person_parts = true;
   double leg_max_radius = 0.25;     ///< [m], >= 0
   double leg_pair_distance = 0.8;   ///< [m], >= 0
+  double leg_track_radius = 0.5;    ///< [m], >= 0
   double torso_min_height = 1.0;    ///< [m above the floor], >= 0
   double person_radius = 0.5;       ///< [m], >= 0
   /// Measurement standard deviation per axis of a laser hypothesis that is a single component
