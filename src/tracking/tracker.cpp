@@ -72,7 +72,10 @@ struct Tracker::Impl {
 
   Impl(std::vector<TrackingSensor> s, const TrackerOptions& o, std::vector<ObstacleGridSensor> gs,
        std::shared_ptr<const RobotModel> m)
-      : opt(o), sensors(std::move(s)), model(std::move(m)), grid(o.grid, std::move(gs)),
+      : opt(o),
+        sensors(std::move(s)),
+        model(std::move(m)),
+        grid(o.grid, std::move(gs)),
         kf(o.acceleration_noise) {}
 
   double featureCost(const Track& t, const Hypothesis& h) const noexcept {
@@ -153,7 +156,8 @@ struct Tracker::Impl {
       bool changed = false;
       for (std::size_t j = 0; j < nh; ++j) {
         const int k = nearest[j];
-        if (k > static_cast<int>(j) && nearest[static_cast<std::size_t>(k)] == static_cast<int>(j)) {
+        if (k > static_cast<int>(j) &&
+            nearest[static_cast<std::size_t>(k)] == static_cast<int>(j)) {
           partner[j] = k;  // j keeps the pair, k is absorbed
           partner[static_cast<std::size_t>(k)] = static_cast<int>(nh);  // marker: absorbed
           changed = true;
@@ -268,8 +272,8 @@ struct Tracker::Impl {
       if (!std::isfinite(a)) {
         g.features.density[s] = b;
       } else if (std::isfinite(b)) {
-        g.features.density[s] =
-            static_cast<float>((a * g.cells + b * f.cells) / static_cast<double>(g.cells + f.cells));
+        g.features.density[s] = static_cast<float>((a * g.cells + b * f.cells) /
+                                                   static_cast<double>(g.cells + f.cells));
       }
     }
     if (std::isfinite(f.height) && !(g.height >= f.height)) g.height = f.height;
@@ -356,8 +360,8 @@ struct Tracker::Impl {
     Track& t = tracks[slot];
     t = Track();
     t.id = next_id++;
-    t.state = ConstantVelocityKalman::initialize(stamp, h.centroid, noise(h),
-                                                 opt.initial_velocity_sigma);
+    t.state =
+        ConstantVelocityKalman::initialize(stamp, h.centroid, noise(h), opt.initial_velocity_sigma);
     t.first_stamp = stamp;
     t.last_update = stamp;
     t.hits = 1;
@@ -522,7 +526,7 @@ Tracker::Tracker(std::vector<TrackingSensor> sensors, const TrackerOptions& o,
     const double def_sigma = s.kind == TrackingSensorKind::kLaser2D       ? o.laser_sigma
                              : s.kind == TrackingSensorKind::kDepthCamera ? o.depth_sigma
                                                                           : o.cloud_sigma;
-    const double def_off = s.kind == TrackingSensorKind::kLaser2D ? o.laser_centroid_offset
+    const double def_off = s.kind == TrackingSensorKind::kLaser2D       ? o.laser_centroid_offset
                            : s.kind == TrackingSensorKind::kDepthCamera ? o.depth_centroid_offset
                                                                         : o.cloud_centroid_offset;
     if (std::isnan(s.measurement_sigma)) s.measurement_sigma = def_sigma;
@@ -804,7 +808,8 @@ Status Tracker::trackStateAt(std::uint64_t id, double stamp, CvState& out) const
 Status Tracker::predict(double stamp, ObstaclePredictions& out) const noexcept {
   const Impl& m = *impl_;
   if (!std::isfinite(stamp)) return Status::kInvalidInput;
-  const int steps = static_cast<int>(std::floor(m.opt.prediction_horizon / m.opt.prediction_step + 1e-9));
+  const int steps =
+      static_cast<int>(std::floor(m.opt.prediction_horizon / m.opt.prediction_step + 1e-9));
   std::size_t n = 0;
   for (const Track& t : m.tracks) {
     if (t.confirmed() || m.opt.predict_tentative) ++n;
@@ -823,17 +828,20 @@ Status Tracker::predict(double stamp, ObstaclePredictions& out) const noexcept {
     ObstaclePrediction& o = out.obstacles[k++];
     o.track_id = t.id;
     CvState now;
-    if (m.kf.predict(t.state, std::max(stamp, t.last_update), now) != Status::kSuccess) now = t.state;
+    if (m.kf.predict(t.state, std::max(stamp, t.last_update), now) != Status::kSuccess)
+      now = t.state;
     o.position = now.position();
     o.velocity = now.velocity();
     for (int i = 0; i <= steps; ++i) {
       FootprintAt& f = o.footprints[static_cast<std::size_t>(i)];
       f.time = stamp + i * m.opt.prediction_step;
       CvState p;
-      if (m.kf.predict(t.state, std::max(f.time, t.last_update), p) != Status::kSuccess) p = t.state;
+      if (m.kf.predict(t.state, std::max(f.time, t.last_update), p) != Status::kSuccess)
+        p = t.state;
       f.center = p.position();
       f.covariance = p.positionCovariance();
-      f.radius = t.body_radius + m.opt.k_sigma * std::sqrt(std::max(0.0, largestEigenvalue(f.covariance)));
+      f.radius =
+          t.body_radius + m.opt.k_sigma * std::sqrt(std::max(0.0, largestEigenvalue(f.covariance)));
       f.height = std::isfinite(t.height) ? t.height : ceiling;
     }
   }

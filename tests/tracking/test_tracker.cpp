@@ -166,7 +166,8 @@ TEST(Tracker, BirthConfirmationAndDeletionTimes) {
 
 TEST(Tracker, SensorThatStopsLetsTracksCoastThenDie) {
   Tracker tr({laser(), cloud()});
-  for (int k = 0; k <= 25; ++k) tr.processFrame(scanOf("laser", k / 25.0, {{{0.5, 1.0}, 0.1, 1.7}}));
+  for (int k = 0; k <= 25; ++k)
+    tr.processFrame(scanOf("laser", k / 25.0, {{{0.5, 1.0}, 0.1, 1.7}}));
   ASSERT_EQ(confirmedTracks(tr).size(), 1u);
   // The laser stops; the other sensor sees nothing (an empty cloud is a valid frame).
   for (int k = 1; k <= 29; ++k) {
@@ -267,7 +268,8 @@ TEST(Tracker, MovingStaticClassification) {
   for (int k = 0; k <= 100; ++k) {
     const double t = k / 25.0;
     // The standing person sways by up to +-1.5 cm.
-    const Eigen::Vector2d sway(0.015 * (2 * rng.uniform01() - 1), 0.015 * (2 * rng.uniform01() - 1));
+    const Eigen::Vector2d sway(0.015 * (2 * rng.uniform01() - 1),
+                               0.015 * (2 * rng.uniform01() - 1));
     tr.processFrame(scanOf("laser", t, {{still + sway, 0.2, 1.7}, {p0 + v * t, 0.2, 1.7}}));
     if (t < 1.0) continue;
     const auto c = confirmedTracks(tr);
@@ -384,7 +386,9 @@ TEST(Tracker, MergeAndSeparateKeepsTwoTracks) {
   Tracker tr({laser()});
   // Two people converge, walk side by side 0.3 m apart (one blob with the 0.15 m link
   // distance) for 1.5 s, and separate.
-  auto ya = [](double t) { return t < 1.0 ? 1.0 - 0.85 * t : t < 2.5 ? 0.15 : 0.15 + 0.85 * (t - 2.5); };
+  auto ya = [](double t) {
+    return t < 1.0 ? 1.0 - 0.85 * t : t < 2.5 ? 0.15 : 0.15 + 0.85 * (t - 2.5);
+  };
   std::size_t most = 0;
   for (int k = 0; k <= 100; ++k) {
     const double t = k / 25.0;
@@ -441,10 +445,11 @@ TEST(Tracker, LegsNearestToDifferentTracksAreNotPaired) {
   const double r = 0.07;
   Tracker tr({laser("laser", r)});
   auto legs = [&](double a0, double a1, double b0, double b1) {
-    return std::vector<Disc>{{{a0, 1.0}, r, 1.7}, {{a1, 1.0}, r, 1.7}, {{b0, 1.0}, r, 1.7},
-                             {{b1, 1.0}, r, 1.7}};
+    return std::vector<Disc>{
+        {{a0, 1.0}, r, 1.7}, {{a1, 1.0}, r, 1.7}, {{b0, 1.0}, r, 1.7}, {{b1, 1.0}, r, 1.7}};
   };
-  for (int k = 0; k < 10; ++k) tr.processFrame(scanOf("laser", k / 25.0, legs(-0.8, -0.4, 0.2, 0.6)));
+  for (int k = 0; k < 10; ++k)
+    tr.processFrame(scanOf("laser", k / 25.0, legs(-0.8, -0.4, 0.2, 0.6)));
   ASSERT_EQ(confirmedTracks(tr).size(), 2u);
   tr.processFrame(scanOf("laser", 10 / 25.0, legs(-0.9, -0.3, 0.1, 0.7)));
   const std::vector<Hypothesis>& h = tr.lastHypotheses();
@@ -461,7 +466,8 @@ TEST(Tracker, LegsNearestToDifferentTracksAreNotPaired) {
   TrackerOptions o;
   o.leg_track_radius = 0.0;
   Tracker blind({laser("laser", r)}, o);
-  for (int k = 0; k < 10; ++k) blind.processFrame(scanOf("laser", k / 25.0, legs(-0.8, -0.4, 0.2, 0.6)));
+  for (int k = 0; k < 10; ++k)
+    blind.processFrame(scanOf("laser", k / 25.0, legs(-0.8, -0.4, 0.2, 0.6)));
   blind.processFrame(scanOf("laser", 10 / 25.0, legs(-0.9, -0.3, 0.1, 0.7)));
   int inner = 0;
   for (const Hypothesis& q : blind.lastHypotheses()) {
@@ -482,8 +488,7 @@ TEST(Tracker, TorsoOfA3DSensorAbsorbsTheLegsItStandsOn) {
       for (int k = 0; k < 36; ++k) {
         const double an = k * M_PI / 18.0;
         c.points.emplace_back(static_cast<float>(p.x() + rr * std::cos(an)),
-                              static_cast<float>(p.y() + rr * std::sin(an)),
-                              static_cast<float>(z));
+                              static_cast<float>(p.y() + rr * std::sin(an)), static_cast<float>(z));
       }
     }
   };
@@ -543,7 +548,8 @@ TEST(Tracker, TrackCapAndStaticMap) {
   // A target on a workbench of the static map is not tracked.
   Tracker ts({laser()});
   ts.setStaticFootprints({{Eigen::Vector2d(0.5, 1.0), Eigen::Vector2d(0.6, 0.4), 0.0}});
-  for (int k = 0; k <= 25; ++k) ts.processFrame(scanOf("laser", k / 25.0, {{{0.5, 1.0}, 0.1, 1.7}}));
+  for (int k = 0; k <= 25; ++k)
+    ts.processFrame(scanOf("laser", k / 25.0, {{{0.5, 1.0}, 0.1, 1.7}}));
   EXPECT_TRUE(ts.tracks().empty());
 }
 
@@ -619,8 +625,10 @@ TEST(Tracker, SelfFilterRemovesRobotPoints) {
   FrameContext ctx;
   ctx.kinematics = &data;
   for (int k = 0; k <= 10; ++k) {
-    ASSERT_EQ(tr.processFrame(scanOf("laser", k / 25.0, {{{1.2, 0.0}, 0.1, 1.7}, {{0.0, 0.0}, 0.3, 0.7}}, pose), ctx),
-              Status::kSuccess);
+    ASSERT_EQ(
+        tr.processFrame(
+            scanOf("laser", k / 25.0, {{{1.2, 0.0}, 0.1, 1.7}, {{0.0, 0.0}, 0.3, 0.7}}, pose), ctx),
+        Status::kSuccess);
   }
   EXPECT_GT(tr.stats().points_robot, 0u);
   ASSERT_EQ(tr.tracks().size(), 1u);

@@ -19,9 +19,9 @@ inline constexpr int kMaxTrackingSensors = 8;
 /// What a tracking sensor measures. Laser scans are 2D (no height); depth images and point clouds
 /// are 3D (they measure the obstacle's top, where they see it).
 enum class TrackingSensorKind : std::uint8_t {
-  kLaser2D = 0,      ///< A planar laser scanner (LaserScan frames).
-  kDepthCamera = 1,  ///< A depth camera (DepthImage frames).
-  kPointCloud3D = 2, ///< A 3D scanner or any source of PointCloud frames.
+  kLaser2D = 0,       ///< A planar laser scanner (LaserScan frames).
+  kDepthCamera = 1,   ///< A depth camera (DepthImage frames).
+  kPointCloud3D = 2,  ///< A 3D scanner or any source of PointCloud frames.
 };
 
 /// Name of a sensor kind, e.g. "laser 2d".
@@ -62,9 +62,9 @@ struct Hypothesis {
   /// Largest distance from `centroid` to a corner of any of the component's cells [m]: the
   /// disc about the centroid with this radius covers every cell.
   double radius = 0.0;
-  int cells = 0;   ///< Obstacle cells of the producing sensor in the component.
-  int points = 0;  ///< Obstacle points of the producing sensor in the component.
-  int sensor = -1; ///< Index of the producing sensor (grid / tracker order).
+  int cells = 0;       ///< Obstacle cells of the producing sensor in the component.
+  int points = 0;      ///< Obstacle points of the producing sensor in the component.
+  int sensor = -1;     ///< Index of the producing sensor (grid / tracker order).
   double stamp = 0.0;  ///< Capture time of the producing frame [s].
   /// Per-sensor densities over the component's cells: the producing sensor's, and those of
   /// other sensors whose layers are recent (within ObstacleGridOptions::fusion_window).

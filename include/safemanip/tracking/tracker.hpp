@@ -119,11 +119,11 @@ struct TrackerOptions {
   /// time): they meet at the association, and a hypothesis within birth_gate of any live track
   /// never starts a new one (see birth_gate).
   bool group_person_parts = true;
-  double leg_max_radius = 0.25;     ///< [m], >= 0
-  double leg_pair_distance = 0.8;   ///< [m], >= 0
-  double leg_track_radius = 0.5;    ///< [m], >= 0
-  double torso_min_height = 1.0;    ///< [m above the floor], >= 0
-  double person_radius = 0.5;       ///< [m], >= 0
+  double leg_max_radius = 0.25;    ///< [m], >= 0
+  double leg_pair_distance = 0.8;  ///< [m], >= 0
+  double leg_track_radius = 0.5;   ///< [m], >= 0
+  double torso_min_height = 1.0;   ///< [m above the floor], >= 0
+  double person_radius = 0.5;      ///< [m], >= 0
   /// Measurement standard deviation per axis of a laser hypothesis that is a single component
   /// no larger than one leg (parts == 1, radius below single_leg_radius): it may be one leg of a
   /// walking person whose other leg is occluded, up to half a step from the person's centre
@@ -266,10 +266,10 @@ struct TrackerStats {
   std::uint64_t frames_invalid = 0;  ///< Rejected with kInvalidInput
   std::uint64_t frames_stale = 0;    ///< Rejected with kStaleInput
   std::uint64_t tracks_created = 0;
-  std::uint64_t births_dropped = 0;  ///< Births refused because every slot was confirmed
+  std::uint64_t births_dropped = 0;        ///< Births refused because every slot was confirmed
   std::uint64_t late_updates_skipped = 0;  ///< Track-frame pairs skipped (frame older than track)
-  std::uint64_t points_robot = 0;    ///< Points removed by the self-filter
-  std::uint64_t points_inserted = 0; ///< Obstacle points inserted into the grid
+  std::uint64_t points_robot = 0;          ///< Points removed by the self-filter
+  std::uint64_t points_inserted = 0;       ///< Obstacle points inserted into the grid
 };
 
 /// The multi-sensor tracker. Construction and configuration may throw and allocate; the
