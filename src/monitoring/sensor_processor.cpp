@@ -50,6 +50,12 @@ struct Sphere {
   // so the classifier labels it robot. inner2 < 0: no such shortcut.
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
   double inner2 = -1.0;
+  // For a padded box, cylinder or capsule link shape (or attached object): a box (half extents
+  // `half` in the shape frame, slack included) that holds the padded shape, tighter than the
+  // sphere when the shape is long or flat. has_box false: the sphere alone bounds the shape.
+  bool has_box = false;
+  Eigen::Isometry3d world_T_shape = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
 };
 
 // Margin of the surely-inside shortcut [m]: far above the rounding of the classifier's float
@@ -130,6 +136,21 @@ struct SensorProcessor::Impl {
           const double inner = shape.radius + p.padding + extra - kSurelyInsideMargin;
           sp.inner2 = inner > 0.0 ? inner * inner : -1.0;
         }
+        const double pad = p.padding + extra;
+        if (shape.type == ShapeType::kBox || shape.type == ShapeType::kCylinder ||
+            shape.type == ShapeType::kCapsule) {
+          Eigen::Vector3d h;
+          if (shape.type == ShapeType::kBox) {
+            h = 0.5 * shape.box_size + Eigen::Vector3d::Constant(pad);
+          } else {
+            const double cap = shape.type == ShapeType::kCapsule ? shape.radius : 0.0;
+            h = Eigen::Vector3d(shape.radius + pad, shape.radius + pad,
+                                0.5 * shape.length + cap + pad);
+          }
+          sp.has_box = true;
+          sp.world_T_shape = p.world_T_shape;
+          for (int a = 0; a < 3; ++a) sp.half[a] = slackRadius(h[a]);
+        }
         spheres.push_back(sp);
       }
     }
@@ -155,8 +176,22 @@ struct SensorProcessor::Impl {
     const int W = K.width, H = K.height;
     const std::size_t n = image.depth.size();
     RayClass* cls = scratch.classes.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      cls[i] = rangeClass(image.depth[i], image.range_min, image.range_max);
+    {
+      // rangeClass without branches (the compiler vectorizes it): valid (> 0, >= range_min, not
+      // NaN) pixels are kObstacle (2) or, beyond range_max, kNoReturn (1); others kInvalid (0).
+      static_assert(static_cast<int>(RayClass::kInvalid) == 0 &&
+                        static_cast<int>(RayClass::kNoReturn) == 1 &&
+                        static_cast<int>(RayClass::kObstacle) == 2,
+                    "ray class encoding");
+      const double rmin = image.range_min, rmax = image.range_max;
+      const float* dep = image.depth.data();
+      std::uint8_t* out = reinterpret_cast<std::uint8_t*>(cls);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double d = dep[i];
+        const unsigned valid = (d > 0.0) & (d >= rmin);
+        const unsigned beyond = d > rmax;
+        out[i] = static_cast<std::uint8_t>(valid * (2u - beyond));
+      }
     }
     // Self-filter: only pixels whose point lies in the bounding sphere of a padded shape can be
     // robot; those go through the exact classifier, every other measured pixel is an obstacle.
@@ -166,8 +201,20 @@ struct SensorProcessor::Impl {
       const Eigen::Vector3d c = sensor_T_world * sw.center;
       const Eigen::Vector3d seg_a = sensor_T_world * sw.a, seg_b = sensor_T_world * sw.b;
       const double r = sw.radius;
-      const double zmin = std::max(c.z() - r, image.range_min), zmax = c.z() + r;
-      if (zmax < image.range_min) continue;
+      double zmin = std::max(c.z() - r, image.range_min), zmax = c.z() + r;
+      // The shape's box in the sensor frame (shape_T_sensor) and its axis-aligned bounds there.
+      Eigen::Isometry3d shape_T_sensor = Eigen::Isometry3d::Identity();
+      Eigen::Vector3d box_lo = Eigen::Vector3d::Zero(), box_hi = Eigen::Vector3d::Zero();
+      if (sw.has_box) {
+        const Eigen::Isometry3d sensor_T_shape = sensor_T_world * sw.world_T_shape;
+        shape_T_sensor = sensor_T_shape.inverse();
+        const Eigen::Vector3d ext = sensor_T_shape.linear().cwiseAbs() * sw.half;
+        box_lo = sensor_T_shape.translation() - ext;
+        box_hi = sensor_T_shape.translation() + ext;
+        zmin = std::max(zmin, box_lo.z());
+        zmax = std::min(zmax, box_hi.z());
+      }
+      if (zmax < image.range_min || zmin > zmax) continue;
       int u0 = 0, u1 = W - 1, v0 = 0, v1 = H - 1;
       if (c.z() - r > 1e-3) {
         // The sphere lies in front of the camera: its points' x / z (and y / z) lie between the
@@ -201,6 +248,22 @@ struct SensorProcessor::Impl {
         u1 = std::min(W - 1, static_cast<int>(std::floor(std::min(uh, static_cast<double>(W)))));
         v0 = std::max(0, static_cast<int>(std::ceil(std::max(vl, -1.0))));
         v1 = std::min(H - 1, static_cast<int>(std::floor(std::min(vh, static_cast<double>(H)))));
+      }
+      if (sw.has_box && zmin > 1e-3) {
+        // The part of the box's bounds at depth [zmin, zmax]: x / z and y / z take their extremes
+        // at its corners; the rectangle (widened by a pixel) cuts the sphere's.
+        const double xl = std::min(box_lo.x() / zmin, box_lo.x() / zmax);
+        const double xh = std::max(box_hi.x() / zmin, box_hi.x() / zmax);
+        const double yl = std::min(box_lo.y() / zmin, box_lo.y() / zmax);
+        const double yh = std::max(box_hi.y() / zmin, box_hi.y() / zmax);
+        const double ul = K.fx * xl + K.cx - 1.0, uh = K.fx * xh + K.cx + 1.0;
+        const double vl = K.fy * yl + K.cy - 1.0, vh = K.fy * yh + K.cy + 1.0;
+        if (uh < 0.0 || vh < 0.0 || ul > W - 1 || vl > H - 1) continue;
+        u0 = std::max(u0, static_cast<int>(std::ceil(std::max(ul, -1.0))));
+        u1 = std::min(u1, static_cast<int>(std::floor(std::min(uh, static_cast<double>(W)))));
+        v0 = std::max(v0, static_cast<int>(std::ceil(std::max(vl, -1.0))));
+        v1 = std::min(v1, static_cast<int>(std::floor(std::min(vh, static_cast<double>(H)))));
+        if (u0 > u1 || v0 > v1) continue;
       }
       const double r2 = r * r;
       // Per row (ray directions w = (x, y_v, 1), x = (u - cx) / fx) the rays that pass within r
@@ -236,6 +299,13 @@ struct SensorProcessor::Impl {
           if (d < zmin || d > zmax) continue;
           const Eigen::Vector3d p((u - K.cx) / K.fx * d, ry * d, d);
           if ((p - c).squaredNorm() > r2) continue;
+          if (sw.has_box) {
+            const Eigen::Vector3d q = shape_T_sensor * p;
+            if (std::abs(q.x()) > sw.half.x() || std::abs(q.y()) > sw.half.y() ||
+                std::abs(q.z()) > sw.half.z()) {
+              continue;  // outside this shape's box (another shape may still hold it)
+            }
+          }
           scratch.tested[idx] = 1;
           if (sw.inner2 >= 0.0 && segmentDistance2(p, seg_a, seg_b) <= sw.inner2) {
             cls[idx] = RayClass::kRobot;  // surely inside: the classifier says robot

@@ -596,6 +596,88 @@ TEST(SensorSets, SelfFilterAgreesWithTheClassifierAroundCapsulesAndSpheres) {
   EXPECT_GT(near_misses, 100u);
 }
 
+TEST(SensorSets, SelfFilterAgreesWithTheClassifierAroundBoxesAndCylinders) {
+  // A long cylinder whose bounding sphere holds the camera and a flat box, seen from nearby:
+  // the self-filter bounds their pixels by the shapes' boxes, and every pixel's class must still
+  // be the classifier's verdict on its point; invalid and out-of-range depths keep their class.
+  KinematicTreeDescription d;
+  d.name = "box_robot";
+  KinematicTreeDescription::Link base;
+  base.name = "base";
+  CollisionGeometry mast;
+  mast.shape = Shape::cylinder(0.03, 1.0);
+  mast.link_T_shape = Eigen::Translation3d(0.5, 0.5, 0.6) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX());
+  base.collision.push_back(mast);
+  CollisionGeometry plate;
+  plate.shape = Shape::box(Eigen::Vector3d(0.6, 0.05, 0.3));
+  plate.link_T_shape = Eigen::Translation3d(0.4, 0.3, 0.5) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ());
+  base.collision.push_back(plate);
+  d.links = {base};
+  const KinematicTreeModel model(d);
+  const KinematicsData data = fk(model);
+  TwoSensorScene s;
+  SensorProcessingOptions opt;
+  opt.noise = s.noise;
+  opt.self_filter_padding = 0.02;
+  RobotPointClassifier classifier(model, PointClassifierOptions{opt.self_filter_padding});
+  ASSERT_EQ(classifier.setConfiguration(data, nullptr), Status::kSuccess);
+  const double mast_sphere = std::hypot(0.03, 0.5) + opt.self_filter_padding;
+  const std::uint64_t seed = 123;
+  Rng rng(seed);
+  std::size_t robot = 0, eye_in_sphere = 0, special = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " trial " << trial);
+    const Eigen::Vector3d eye(rng.uniform(0.4, 0.6), rng.uniform(0.0, 0.1), rng.uniform(0.4, 0.8));
+    eye_in_sphere += (eye - Eigen::Vector3d(0.5, 0.5, 0.6)).norm() < mast_sphere;
+    const Eigen::Isometry3d cam = lookAt(eye, Eigen::Vector3d(0.5, 0.4, 0.6));
+    DepthImage img;
+    img.intrinsics = s.K;
+    img.range_min = 0.1;
+    img.range_max = 4.0;
+    img.header.world_T_sensor = cam;
+    img.depth.resize(static_cast<std::size_t>(s.K.width * s.K.height));
+    const double z_mid = (cam.inverse() * Eigen::Vector3d(0.5, 0.4, 0.6)).z();
+    for (std::size_t p = 0; p < img.depth.size(); ++p) {
+      float z = static_cast<float>(z_mid + rng.uniform(-0.3, 0.3));
+      if (p % 97 == 5) z = std::numeric_limits<float>::quiet_NaN();
+      if (p % 101 == 7) z = std::numeric_limits<float>::infinity();
+      if (p % 103 == 11) z = -std::numeric_limits<float>::infinity();
+      if (p % 107 == 13) z = 0.05f;  // below range_min
+      if (p % 109 == 17) z = 0.0f;
+      if (p % 113 == 19) z = 4.5f;  // beyond range_max
+      img.depth[p] = z;
+    }
+    SensorProcessor proc(model, s.grid, opt);
+    SensorVoxelSets sets(s.grid);
+    std::vector<RayClass> cls;
+    ASSERT_EQ(proc.process(img, data, nullptr, cam, Eigen::Isometry3d::Identity(), sets, &cls),
+              Status::kSuccess);
+    for (int v = 0; v < s.K.height; ++v) {
+      for (int u = 0; u < s.K.width; ++u) {
+        const std::size_t p = static_cast<std::size_t>(v * s.K.width + u);
+        const float z = img.depth[p];
+        if (std::isnan(z) || z < 0.1f) {
+          ASSERT_EQ(cls[p], RayClass::kInvalid) << "pixel " << u << " " << v << " depth " << z;
+          ++special;
+          continue;
+        }
+        if (z > 4.0f) {
+          ASSERT_EQ(cls[p], RayClass::kNoReturn) << "pixel " << u << " " << v << " depth " << z;
+          ++special;
+          continue;
+        }
+        const Eigen::Vector3d pw = cam * (s.K.ray(u, v) * static_cast<double>(z));
+        const bool is_robot = classifier.classifyPoint(pw) != PointLabel::kOther;
+        ASSERT_EQ(cls[p], is_robot ? RayClass::kRobot : RayClass::kObstacle) << "pixel " << u << " " << v;
+        robot += is_robot;
+      }
+    }
+  }
+  EXPECT_GT(robot, 500u);
+  EXPECT_GT(eye_in_sphere, 2u);  // views from inside the mast's bounding sphere
+  EXPECT_GT(special, 100u);
+}
+
 TEST(SensorSets, NoiseMarginKeepsVoxelsJustInFrontOfASurfaceNonFree) {
   // Camera frame = grid frame; a wall facing the camera at depth 2.03 m over the whole image.
   VoxelGridSpec g;
