@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "safemanip/monitoring/sensor_sets.hpp"
+#include "sensor_kernels.hpp"
 
 namespace safemanip {
 
@@ -210,5 +211,88 @@ Status markRobotVoxels(const RobotPointClassifier& classifier, VoxelObstacleMode
   }
   return Status::kSuccess;
 }
+
+namespace detail {
+
+namespace {
+
+// Radius of a ball about the shape frame's origin that holds the shape, and for meshes also the
+// box bounding the vertices and their hull (what the classifier tests for them) [m].
+double shapeBallRadius(const Shape& shape) noexcept {
+  switch (shape.type) {
+    case ShapeType::kSphere: return shape.radius;
+    case ShapeType::kBox: return 0.5 * shape.box_size.norm();
+    case ShapeType::kCylinder: return std::hypot(shape.radius, 0.5 * shape.length);
+    case ShapeType::kCapsule: return shape.radius + 0.5 * shape.length;
+    case ShapeType::kMesh: {
+      Eigen::Vector3d m = Eigen::Vector3d::Zero();
+      if (shape.mesh) {
+        for (const Eigen::Vector3d& v : shape.mesh->vertices) m = m.cwiseMax(v.cwiseAbs());
+      }
+      return m.norm();
+    }
+  }
+  return 0.0;
+}
+
+// Indices i with origin + (i + 1/2) resolution in [lo, hi], cut to [0, n - 1] (empty: i0 > i1).
+inline void centreRange(double lo, double hi, double origin, double res, int n, int& i0,
+                        int& i1) noexcept {
+  const double f0 = std::ceil((lo - origin) / res - 0.5);
+  const double f1 = std::floor((hi - origin) / res - 0.5);
+  i0 = static_cast<int>(std::max(0.0, std::min(f0, static_cast<double>(n))));
+  i1 = static_cast<int>(std::max(-1.0, std::min(f1, static_cast<double>(n - 1))));
+}
+
+}  // namespace
+
+Status markRobotVoxelsNear(const RobotPointClassifier& classifier, const RobotModel& model,
+                           const KinematicsData& data, const AttachedObjects* attached,
+                           double extra_padding, std::vector<PlacedShape>& placed,
+                           VoxelObstacleModel& out) noexcept {
+  Eigen::Vector3d lo, hi;
+  if (!classifier.robotBounds(lo, hi)) return Status::kInvalidInput;
+  if (!std::isfinite(extra_padding) || extra_padding < 0.0 ||
+      data.world_T_link.size() != static_cast<std::size_t>(model.numLinks())) {
+    return Status::kInvalidInput;
+  }
+  placeRobotShapes(model, data, attached, placed);
+  out.clearRobot();
+  const VoxelGridSpec& g = out.grid();
+  const double res = g.resolution;
+  for (const PlacedShape& p : placed) {
+    // A robot-labelled centre lies in the padded shape, hence in this sphere (slack: rounding).
+    const double r = (shapeBallRadius(*p.shape) + p.padding + extra_padding) * 1.001 + 1e-4;
+    const Eigen::Vector3d c = p.world_T_shape.translation();
+    if (!c.allFinite() || !std::isfinite(r)) continue;
+    int k0, k1;
+    centreRange(c.z() - r, c.z() + r, g.origin.z(), res, g.size.z(), k0, k1);
+    for (int k = k0; k <= k1; ++k) {
+      const double dz = g.origin.z() + (k + 0.5) * res - c.z();
+      const double rz2 = r * r - dz * dz;
+      if (rz2 < 0.0) continue;
+      const double ry = std::sqrt(rz2);
+      int j0, j1;
+      centreRange(c.y() - ry, c.y() + ry, g.origin.y(), res, g.size.y(), j0, j1);
+      for (int j = j0; j <= j1; ++j) {
+        const double dy = g.origin.y() + (j + 0.5) * res - c.y();
+        const double ryz2 = rz2 - dy * dy;
+        if (ryz2 < 0.0) continue;
+        const double rx = std::sqrt(ryz2);
+        int i0, i1;
+        centreRange(c.x() - rx, c.x() + rx, g.origin.x(), res, g.size.x(), i0, i1);
+        for (int i = i0; i <= i1; ++i) {
+          const Eigen::Vector3i idx(i, j, k);
+          if (out.isRobot(idx)) continue;
+          const PointLabel l = classifier.classifyPoint(out.voxelCenter(idx));
+          if (l == PointLabel::kRobotLink || l == PointLabel::kAttachedObject) out.setRobot(idx);
+        }
+      }
+    }
+  }
+  return Status::kSuccess;
+}
+
+}  // namespace detail
 
 }  // namespace safemanip

@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "safemanip/core/robot_geometry.hpp"
 #include "safemanip/core/sensor_frames.hpp"
 #include "safemanip/monitoring/sensor_sets.hpp"
 
@@ -112,5 +113,17 @@ inline void markPoint(const VoxelGridSpec& grid, const Eigen::Vector3d& p_grid,
            static_cast<std::size_t>(grid.size.y()) * static_cast<std::size_t>(iz));
   bits[idx] |= static_cast<std::uint8_t>(kSetP | kSetO);
 }
+
+/// markRobotVoxels (same flags) visiting only the voxels whose centres lie in the bounding
+/// sphere of some padded shape (shape padding + `extra_padding`) of the robot placed by `data`
+/// and `attached`. `classifier` must have been configured (setConfiguration) with the same
+/// `data` and `attached` and built with extra_padding `extra_padding` [m]; `placed` is scratch
+/// (allocates only while the number of shapes grows).
+/// @return kInvalidInput (and `out` unchanged) if the classifier has no valid configuration,
+///         `data` is not sized for `model` or `extra_padding` is negative or not finite.
+Status markRobotVoxelsNear(const RobotPointClassifier& classifier, const RobotModel& model,
+                           const KinematicsData& data, const AttachedObjects* attached,
+                           double extra_padding, std::vector<PlacedShape>& placed,
+                           VoxelObstacleModel& out) noexcept;
 
 }  // namespace safemanip::detail

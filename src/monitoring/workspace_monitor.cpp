@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "safemanip/core/error.hpp"
+#include "sensor_kernels.hpp"
 
 namespace safemanip {
 
@@ -258,6 +259,7 @@ struct WorkspaceMonitor::Impl {
   VoxelModelPool pool;
   FusionWorkspace fusion;
   RobotPointClassifier robot_marker;
+  std::vector<PlacedShape> marker_shapes;  // scratch of markRobotVoxelsNear
   KinematicsData fused_data, base_data;
   Eigen::VectorXd q_fused;
   Eigen::VectorXd q_base_update, q_base_distance;  // scratch: configurations in the base frame
@@ -430,7 +432,9 @@ Status WorkspaceMonitor::update(MonitorSnapshot& out) noexcept {
   }
   VoxelObstacleModel& model = writer.model();
   m.robot_marker.setConfiguration(m.base_data, &m.attached);
-  markRobotVoxels(m.robot_marker, model);
+  detail::markRobotVoxelsNear(m.robot_marker, *m.model, m.base_data, &m.attached,
+                              Impl::robotMarkerOptions(m.grid).extra_padding, m.marker_shapes,
+                              model);
   const Status fused = fuse(m.inputs, m.options.fusion, m.fusion, model);
   if (fused != Status::kSuccess) {
     writer.release();

@@ -11,7 +11,11 @@
 #include <random>
 #include <vector>
 
+#include "../src/monitoring/sensor_kernels.hpp"
 #include "safemanip/core/kinematic_tree.hpp"
+#include "safemanip/core/resources.hpp"
+#include "safemanip/core/random.hpp"
+#include "safemanip/core/urdf_model.hpp"
 #include "safemanip/monitoring/sensor_sets.hpp"
 
 namespace safemanip {
@@ -255,6 +259,62 @@ TEST(Fusion, MarkRobotVoxelsFlagsCentresWithinHalfAVoxel) {
   }
   EXPECT_GT(flagged, 20u);
   EXPECT_FALSE(out.isRobot(out.voxelIndex(0)));
+}
+
+
+TEST(Fusion, RobotVoxelsNearTheShapesEqualTheBoundingBoxScan) {
+  // The demonstrator at random configurations with an attached box: visiting only the voxels in
+  // the shapes' bounding spheres flags exactly the voxels the full scan of the robot's bounding
+  // box flags (the classifier decides both).
+  UrdfOptions uo;
+  uo.planar_base = true;
+  const std::shared_ptr<const UrdfRobotModel> model_ptr =
+      UrdfRobotModel::fromFile(resourcePath("robots/omnirob_lwr4.urdf"), uo);
+  const RobotModel& model = *model_ptr;
+  KinematicsData data = model.makeData();
+  const VoxelGridSpec g =
+      VoxelGridSpec::around(Eigen::Vector3d(0, 0, 1.2), Eigen::Vector3d(3, 3, 2.4), 0.05);
+  const double extra = 0.02 + 0.5 * g.resolution;
+  RobotPointClassifier classifier(model, PointClassifierOptions{extra});
+  AttachedObjects attached;
+  AttachedObject box;
+  box.name = "box";
+  box.link = model.numLinks() - 1;
+  box.link_T_object.translation() = Eigen::Vector3d(0.0, 0.0, 0.12);
+  box.shape = Shape::box(0.2, 0.1, 0.15);
+  box.padding = 0.01;
+  attached.attach(box);
+  VoxelObstacleModel full(g), near(g);
+  std::vector<PlacedShape> placed;
+  EXPECT_EQ(detail::markRobotVoxelsNear(classifier, model, data, &attached, extra, placed, near),
+            Status::kInvalidInput);  // not configured
+  const std::uint64_t seed = 7;
+  Rng rng(seed);
+  const Eigen::VectorXd lo = model.lowerLimits(), hi = model.upperLimits();
+  for (int trial = 0; trial < 3; ++trial) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed << " trial " << trial);
+    Eigen::VectorXd q(model.numJoints());
+    for (int a = 0; a < q.size(); ++a) {
+      const double l = std::isfinite(lo[a]) ? std::max(lo[a], -3.0) : -3.0;
+      const double h = std::isfinite(hi[a]) ? std::min(hi[a], 3.0) : 3.0;
+      q[a] = rng.uniform(l, h);
+    }
+    q.head(3).setZero();  // the planar base at the grid's centre
+    ASSERT_EQ(model.forwardKinematics(q, data), Status::kSuccess);
+    ASSERT_EQ(classifier.setConfiguration(data, &attached), Status::kSuccess);
+    near.setRobot(std::size_t{0});  // a stale flag far from the robot
+    ASSERT_EQ(markRobotVoxels(classifier, full), Status::kSuccess);
+    ASSERT_EQ(detail::markRobotVoxelsNear(classifier, model, data, &attached, extra, placed, near),
+              Status::kSuccess);
+    std::size_t flagged = 0;
+    for (std::size_t v = 0; v < g.numVoxels(); ++v) {
+      ASSERT_EQ(near.isRobot(near.voxelIndex(v)), full.isRobot(full.voxelIndex(v))) << "voxel " << v;
+      flagged += full.isRobot(full.voxelIndex(v));
+    }
+    EXPECT_GT(flagged, 500u);
+  }
+  EXPECT_EQ(detail::markRobotVoxelsNear(classifier, model, data, &attached, -1.0, placed, near),
+            Status::kInvalidInput);
 }
 
 }  // namespace
