@@ -265,6 +265,24 @@ Status markRobotVoxelsNear(const RobotPointClassifier& classifier, const RobotMo
     const double r = (shapeBallRadius(*p.shape) + p.padding + extra_padding) * 1.001 + 1e-4;
     const Eigen::Vector3d c = p.world_T_shape.translation();
     if (!c.allFinite() || !std::isfinite(r)) continue;
+    // Boxes, cylinders and capsules: also the box (shape frame, half extents `half`, slack
+    // included) that holds the padded shape; per row its slabs cut the sphere's interval.
+    const Shape& shape = *p.shape;
+    const bool has_box = shape.type == ShapeType::kBox || shape.type == ShapeType::kCylinder ||
+                         shape.type == ShapeType::kCapsule;
+    Eigen::Vector3d half = Eigen::Vector3d::Zero();
+    if (has_box) {
+      const double pad = p.padding + extra_padding;
+      if (shape.type == ShapeType::kBox) {
+        half = 0.5 * shape.box_size + Eigen::Vector3d::Constant(pad);
+      } else {
+        const double cap = shape.type == ShapeType::kCapsule ? shape.radius : 0.0;
+        half = Eigen::Vector3d(shape.radius + pad, shape.radius + pad, 0.5 * shape.length + cap + pad);
+      }
+      half = half * 1.001 + Eigen::Vector3d::Constant(1e-4);
+    }
+    const Eigen::Matrix3d Rt = p.world_T_shape.linear().transpose();  // world -> shape
+    const Eigen::Vector3d ex = Rt.col(0);  // shape-frame direction of the grid's x axis
     int k0, k1;
     centreRange(c.z() - r, c.z() + r, g.origin.z(), res, g.size.z(), k0, k1);
     for (int k = k0; k <= k1; ++k) {
@@ -279,8 +297,27 @@ Status markRobotVoxelsNear(const RobotPointClassifier& classifier, const RobotMo
         const double ryz2 = rz2 - dy * dy;
         if (ryz2 < 0.0) continue;
         const double rx = std::sqrt(ryz2);
+        double xlo = c.x() - rx, xhi = c.x() + rx;
+        if (has_box) {
+          // Points (c.x + t, y, z): shape-frame q = q0 + t ex, each |q_a| <= half_a a t-slab.
+          const Eigen::Vector3d q0 = Rt * Eigen::Vector3d(0.0, dy, dz);
+          double tlo = -rx, thi = rx;
+          for (int a = 0; a < 3; ++a) {
+            if (std::abs(ex[a]) < 1e-9) {
+              if (std::abs(q0[a]) > half[a]) tlo = 1.0, thi = -1.0;  // the row misses the slab
+              continue;
+            }
+            const double t0 = (-half[a] - q0[a]) / ex[a], t1 = (half[a] - q0[a]) / ex[a];
+            tlo = std::max(tlo, std::min(t0, t1));
+            thi = std::min(thi, std::max(t0, t1));
+          }
+          if (tlo > thi) continue;
+          // Widened by a thousandth of a voxel (rounding of the slab ends).
+          xlo = c.x() + tlo - 1e-3 * res;
+          xhi = c.x() + thi + 1e-3 * res;
+        }
         int i0, i1;
-        centreRange(c.x() - rx, c.x() + rx, g.origin.x(), res, g.size.x(), i0, i1);
+        centreRange(xlo, xhi, g.origin.x(), res, g.size.x(), i0, i1);
         for (int i = i0; i <= i1; ++i) {
           const Eigen::Vector3i idx(i, j, k);
           if (out.isRobot(idx)) continue;
