@@ -10,4 +10,5 @@ safemanip_add_test(test_collision
     test_voxel_obstacle_model.cpp
     test_voxel_distance.cpp
     test_point_classifier.cpp
+    ../common/allocation_counter.cpp
   LIBS safemanip::collision fcl octomap)

@@ -7,14 +7,11 @@
 #include <cmath>
 #include <cstddef>
 
+#include "common/allocation_counter.hpp"
 #include "safemanip/core/geometry.hpp"
 #include "safemanip/core/kinematic_tree.hpp"
 
 namespace safemanip::test {
-
-/// Number of calls of the global operator new so far in this test program (the replacement
-/// lives in test_voxel_obstacle_model.cpp, shared by all collision tests).
-long allocationCount();
 
 /// A 6-DoF mobile manipulator: planar base (x, y prismatic, yaw continuous) carrying a box
 /// platform 0.6 x 0.4 x 0.3 m (floor to deck), a vertical capsule column (link1, revolute about

@@ -3,11 +3,9 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <new>
 #include <string>
 #include <vector>
 
@@ -16,26 +14,6 @@
 #include "safemanip/collision/voxel_obstacle_model.hpp"
 #include "safemanip/core/error.hpp"
 #include "safemanip/core/random.hpp"
-
-// ---- allocation counter ---------------------------------------------------------------------
-// Replaces the global operator new of the collision test program (once, here) so that the
-// real-time tests of the voxel model, the voxel distance and the point classifier can assert that
-// a call does not allocate. Every other form of new forwards to this one by default.
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-
-namespace safemanip::test {
-long allocationCount() { return g_allocations.load(std::memory_order_relaxed); }
-}  // namespace safemanip::test
 
 namespace safemanip {
 namespace {

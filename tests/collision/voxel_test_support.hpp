@@ -10,13 +10,11 @@
 #include <limits>
 #include <vector>
 
+#include "common/allocation_counter.hpp"
 #include "safemanip/collision/voxel_obstacle_model.hpp"
 #include "safemanip/core/geometry.hpp"
 
 namespace safemanip::test {
-
-/// Number of calls of the global operator new so far in this test program.
-long allocationCount();
 
 /// A padded convex shape in the world, for the reference computations. kind: 0 sphere, 1 box,
 /// 2 cylinder, 3 capsule, 4 octahedron {|x| + |y| + |z| <= radius}.

@@ -4,7 +4,7 @@ if(NOT TARGET safemanip::tracking)
 endif()
 safemanip_add_test(test_tracking
   SOURCES
-    allocation_counter.cpp
+    ../common/allocation_counter.cpp
     test_assignment.cpp
     test_kalman.cpp
     test_metrics.cpp

@@ -10,7 +10,7 @@
 #include <limits>
 #include <vector>
 
-#include "allocation_counter.hpp"
+#include "common/allocation_counter.hpp"
 #include "common/test_helpers.hpp"
 #include "safemanip/core/error.hpp"
 #include "safemanip/core/random.hpp"

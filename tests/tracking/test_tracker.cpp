@@ -6,7 +6,7 @@
 #include <map>
 #include <memory>
 
-#include "allocation_counter.hpp"
+#include "common/allocation_counter.hpp"
 #include "safemanip/core/error.hpp"
 #include "safemanip/core/random.hpp"
 #include "safemanip/core/resources.hpp"
