@@ -156,8 +156,26 @@ bool sampleConfiguration(Problem& p, Rng& rng,
 struct Row {
   std::vector<double> length, ee_length, reversals, ms, sync_time, inter_time, checks, waypoints;
   std::vector<double> free_inter_time;  // interleaving without obstacles (bound)
+  std::vector<double> per_joint_time;   // the per-joint interleaving alone (verified)
+  std::vector<double> interior;         // interior vertices of the timed path (per inter_time)
   int colliding_paths = 0, paths = 0;
+  int colliding_trajectories = 0;  // interleaved trajectories colliding on the dense re-check
+  int blended = 0;                 // interleaved timings won by the blended path following
 };
+
+// The dense re-check of a trajectory: its 1 kHz samples (normalized) as a path, whose segments
+// denseCheck re-checks every 0.001 rad (the curve leaves a 1 ms chord by under 1e-6 rad).
+Path sampledPath(const RobotModel& m, const Trajectory& t) {
+  Path p;
+  VectorXd q(m.numJoints()), qd(m.numJoints());
+  const int steps = static_cast<int>(std::ceil(t.duration() / 1e-3));
+  for (int k = 0; k <= steps; ++k) {
+    t.sample(std::min(k * 1e-3, t.duration()), q, qd);
+    m.normalize(q);
+    p.waypoints.push_back(q);
+  }
+  return p;
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return std::nan("");
@@ -322,6 +340,7 @@ int main(int argc, char** argv) {
   std::ostringstream json;
   json << "{\n  \"paths_per_scene\": " << paths << ",\n  \"seed\": " << seed << ",\n  \"scenes\": [\n";
   bool first_scene = true;
+  std::ostringstream json_gains;  // the interleaving gains per scene and method
   const std::vector<std::string> methods = {
       "raw", "ours: pipeline", "ours: pipeline, fast", "ours: pipeline, thorough",
       "ours: pipeline, margin", "OMPL reduce+shortcut+bspline",
@@ -462,6 +481,13 @@ int main(int argc, char** argv) {
           TimeParameterizationReport tr;
           if (timeInterleaved(ctx, out, to, traj, &tr) == Status::kSuccess) {
             r.inter_time.push_back(traj.duration());
+            r.per_joint_time.push_back(tr.per_joint_duration);
+            r.interior.push_back(tr.interior_vertices);
+            r.blended += tr.blended ? 1 : 0;
+            if (test::denseCheck(m, p.world, AllowedCollisionMatrix(m), sampledPath(m, traj))
+                    .collides()) {
+              ++r.colliding_trajectories;
+            }
           }
           to.verify_input = false;
           if (timeInterleaved(free_ctx, out, to, traj, &tr) == Status::kSuccess) {
@@ -530,6 +556,48 @@ int main(int argc, char** argv) {
       }
       return 100.0 * median(g);
     };
+    // The gain on the paths with at least one interior vertex (a single segment has no vertex
+    // to interleave at: its gain is 0 by definition), and the per-joint interleaving alone.
+    auto gainWithVertex = [](const Row& r, int& single) {
+      std::vector<double> g;
+      single = 0;
+      for (std::size_t i = 0; i < r.inter_time.size() && i < r.sync_time.size(); ++i) {
+        if (r.interior[i] < 1) {
+          ++single;
+          continue;
+        }
+        g.push_back(1.0 - r.inter_time[i] / r.sync_time[i]);
+      }
+      return 100.0 * median(g);
+    };
+    auto gainPerJoint = [](const Row& r) {
+      std::vector<double> g;
+      for (std::size_t i = 0; i < r.per_joint_time.size() && i < r.sync_time.size(); ++i) {
+        g.push_back(1.0 - r.per_joint_time[i] / r.sync_time[i]);
+      }
+      return 100.0 * median(g);
+    };
+    for (const char* name : {"raw", "ours: pipeline", "ours: pipeline, fast",
+                             "ours: pipeline, thorough", "ours: pipeline, margin"}) {
+      const Row& r = rows[name];
+      if (r.inter_time.empty()) continue;
+      int single = 0;
+      const double gv = gainWithVertex(r, single);
+      std::printf("interleaving %s: gain %.1f %% (median per path), %.1f %% on the %zu paths with "
+                  "an interior vertex (%d single segments), per-joint interleaving alone %.1f %%; "
+                  "blended path following won %d of %zu; %d of %zu trajectories collide on the dense "
+                  "re-check\n",
+                  name, gain(r, false), gv, r.inter_time.size() - static_cast<std::size_t>(single),
+                  single, gainPerJoint(r), r.blended, r.inter_time.size(),
+                  r.colliding_trajectories, r.inter_time.size());
+      json_gains << (json_gains.tellp() > 0 ? ",\n" : "") << "      {\"scene\": \"" << p.name
+                 << "\", \"method\": \"" << name << "\", \"median_gain_percent\": "
+                 << gain(r, false) << ", \"median_gain_with_vertex_percent\": "
+                 << (std::isfinite(gv) ? std::to_string(gv) : std::string("null"))
+                 << ", \"single_segments\": " << single << ", \"paths\": " << r.inter_time.size()
+                 << ", \"blended\": " << r.blended << ", \"colliding_trajectories\": "
+                 << r.colliding_trajectories << "}";
+    }
     const Row& raw_row = rows["raw"];
     const Row& margin_row = rows["ours: pipeline, margin"];
     std::printf("targets: length ours / simplifyMax median %.3f (<= 0.95), time ours / simplifyMax "
@@ -557,7 +625,7 @@ int main(int argc, char** argv) {
                 "paths: there no smoother can be shorter\n",
                 simplify_max_straight, planned);
   }
-  json << "\n  ]\n}\n";
+  json << "\n  ],\n  \"interleaving\": [\n" << json_gains.str() << "\n  ]\n}\n";
   if (!json_file.empty()) std::ofstream(json_file) << json.str();
   return 0;
 }

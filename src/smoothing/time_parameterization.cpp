@@ -101,7 +101,8 @@ bool optionsValid(const TimeParameterizationOptions& o) {
   return o.velocity_scale > 0.0 && o.velocity_scale <= 1.0 && o.acceleration_scale > 0.0 &&
          o.acceleration_scale <= 1.0 && o.max_knot_spacing > 0.0 &&
          std::isfinite(o.max_knot_spacing) && o.chord_tolerance > 0.0 &&
-         o.max_fallback_rounds >= 0 && o.shift_sweeps >= 0;
+         o.max_fallback_rounds >= 0 && o.shift_sweeps >= 0 &&
+         o.blend_bisection_steps >= 0 && o.blend_bisection_steps <= 60;
 }
 
 Prepared prepare(const RobotModel& model, const Path& path,
@@ -371,6 +372,253 @@ Built build(const RobotModel& model, const Prepared& pr, const std::vector<doubl
   return b;
 }
 
+// ---- blended path following ---------------------------------------------------------------
+//
+// The trajectory follows the straight segments (sub-segments of the certified ones) with a
+// common path speed and leaves them only in a parabolic blend around each interior vertex q_k:
+// from P0 = q_k - beta_k u_{k-1} to P2 = q_k + beta_k u_k (unit directions u in joint space),
+// every joint with constant acceleration, which is the quadratic Bezier curve with control
+// points P0, q_k, P2. Its corner speed s (path speed at both ends) obeys
+// s^2 |u_k[j] - u_{k-1}[j]| / (2 beta_k) <= a_j and s <= the adjacent segments' speed limits.
+
+// One straight part: distance x0 .. x0 + D along segment `seg`, entry / exit path speeds
+// u0 / u1, path limits V, A (time-optimal accelerate, cruise, decelerate).
+struct StraightPart {
+  int seg = 0;
+  double x0 = 0.0, D = 0.0, u0 = 0.0, u1 = 0.0, V = 0.0, A = 0.0;
+  double vp = 0.0, t_acc = 0.0, t_cruise = 0.0, t_dec = 0.0;
+
+  void solve() {
+    vp = std::min(V, std::sqrt(std::max(0.0, (2.0 * A * D + u0 * u0 + u1 * u1) / 2.0)));
+    vp = std::max(vp, std::max(u0, u1));
+    t_acc = std::max(0.0, (vp - u0) / A);
+    t_dec = std::max(0.0, (vp - u1) / A);
+    const double d_acc = (vp * vp - u0 * u0) / (2.0 * A), d_dec = (vp * vp - u1 * u1) / (2.0 * A);
+    t_cruise = vp > 0.0 ? std::max(0.0, D - d_acc - d_dec) / vp : 0.0;
+  }
+  double duration() const { return t_acc + t_cruise + t_dec; }
+  // Distance from x0, path speed and path acceleration at time tau from the part's start.
+  void eval(double tau, double& x, double& xd, double& xdd) const {
+    if (tau <= t_acc) {
+      x = u0 * tau + 0.5 * A * tau * tau;
+      xd = u0 + A * tau;
+      xdd = A;
+      return;
+    }
+    const double x_acc = u0 * t_acc + 0.5 * A * t_acc * t_acc;
+    if (tau <= t_acc + t_cruise) {
+      x = x_acc + vp * (tau - t_acc);
+      xd = vp;
+      xdd = 0.0;
+      return;
+    }
+    const double r = std::min(tau - t_acc - t_cruise, t_dec);
+    x = x_acc + vp * t_cruise + vp * r - 0.5 * A * r * r;
+    xd = vp - A * r;
+    xdd = -A;
+  }
+};
+
+struct BlendGeometry {
+  std::vector<double> L, V, A;     // per segment: length, path speed and acceleration limits
+  std::vector<Eigen::VectorXd> u;  // per segment: unit direction
+};
+
+BlendGeometry blendGeometry(const Prepared& pr) {
+  BlendGeometry g;
+  for (const Eigen::VectorXd& d : pr.d) {
+    const double len = d.norm();
+    g.L.push_back(len);
+    g.u.push_back(d / len);
+    double vs = std::numeric_limits<double>::infinity(), as = vs;
+    for (Eigen::Index j = 0; j < d.size(); ++j) {
+      const double m = std::abs(d[j]) / len;
+      if (m <= 0.0) continue;
+      vs = std::min(vs, pr.v[j] / m);
+      as = std::min(as, pr.a[j] / m);
+    }
+    g.V.push_back(vs);
+    g.A.push_back(as);
+  }
+  return g;
+}
+
+// Largest corner speed of a blend of size beta at interior vertex k (0 for beta = 0).
+double cornerSpeed(const BlendGeometry& g, const Prepared& pr, std::size_t k, double beta) {
+  if (!(beta > 0.0)) return 0.0;
+  double s = std::min(g.V[k - 1], g.V[k]);
+  for (Eigen::Index j = 0; j < pr.a.size(); ++j) {
+    const double du = std::abs(g.u[k][j] - g.u[k - 1][j]);
+    if (du > 1e-12) s = std::min(s, std::sqrt(2.0 * beta * pr.a[j] / du));
+  }
+  return s;
+}
+
+// The blended trajectory for blend sizes beta (beta[0] = beta[N] = 0); its duration in `duration`.
+Trajectory buildBlended(const Prepared& pr, const BlendGeometry& g, const std::vector<double>& beta,
+                        const TimeParameterizationOptions& o, double& duration) {
+  const std::size_t ns = pr.d.size();
+  std::vector<double> s(ns + 1, 0.0), D(ns, 0.0);
+  for (std::size_t k = 1; k < ns; ++k) s[k] = cornerSpeed(g, pr, k, beta[k]);
+  for (std::size_t i = 0; i < ns; ++i) D[i] = std::max(0.0, g.L[i] - beta[i] - beta[i + 1]);
+  // Corner speeds every straight part can reach from its neighbours (forward, then backward).
+  for (std::size_t i = 0; i < ns; ++i) {
+    s[i + 1] = std::min(s[i + 1], std::sqrt(s[i] * s[i] + 2.0 * g.A[i] * D[i]));
+  }
+  for (std::size_t i = ns; i-- > 0;) {
+    s[i] = std::min(s[i], std::sqrt(s[i + 1] * s[i + 1] + 2.0 * g.A[i] * D[i]));
+  }
+  Trajectory tr;
+  const Eigen::Index nj = pr.v.size();
+  Eigen::VectorXd q(nj), qd(nj), qdd(nj);
+  double t_start = 0.0;
+  auto push = [&](double t) {
+    if (!tr.points.empty() && t <= tr.points.back().time + 1e-12) return;
+    TrajectoryPoint p;
+    p.time = t;
+    p.position = q;
+    p.velocity = qd;
+    p.acceleration = qdd;
+    tr.points.push_back(std::move(p));
+  };
+  // Knots at a piece's phase switches, filled to at most max_knot_spacing.
+  auto sampled = [&](double T, const std::vector<double>& switches, auto&& evalAt) {
+    double prev = 0.0;
+    for (double sw : switches) {
+      const double end = std::min(sw, T);
+      if (end <= prev) continue;
+      const int pieces = std::max(1, static_cast<int>(std::ceil((end - prev) / o.max_knot_spacing - 1e-9)));
+      for (int m = 1; m <= pieces; ++m) {
+        const double tau = m == pieces ? end : prev + (end - prev) * m / pieces;
+        evalAt(tau);
+        push(t_start + tau);
+      }
+      prev = end;
+    }
+  };
+  q = pr.p.front();
+  qd.setZero();
+  qdd.setZero();
+  push(0.0);
+  for (std::size_t i = 0; i < ns; ++i) {
+    StraightPart sp;
+    sp.seg = static_cast<int>(i);
+    sp.x0 = beta[i];
+    sp.D = D[i];
+    sp.u0 = s[i];
+    sp.u1 = s[i + 1];
+    sp.V = g.V[i];
+    sp.A = g.A[i];
+    sp.solve();
+    const double T = sp.duration();
+    sampled(T, {sp.t_acc, sp.t_acc + sp.t_cruise, T}, [&](double tau) {
+      double x, xd, xdd;
+      sp.eval(tau, x, xd, xdd);
+      q = pr.p[i] + g.u[i] * (sp.x0 + x);
+      qd = g.u[i] * xd;
+      qdd = g.u[i] * xdd;
+    });
+    t_start += T;
+    const std::size_t k = i + 1;
+    if (k < ns && beta[k] > 0.0 && s[k] > 0.0) {
+      const double tau_b = 2.0 * beta[k] / s[k];
+      const Eigen::VectorXd p0 = pr.p[k] - g.u[k - 1] * beta[k];
+      const Eigen::VectorXd v0 = g.u[k - 1] * s[k];
+      const Eigen::VectorXd acc = (g.u[k] - g.u[k - 1]) * (s[k] / tau_b);
+      sampled(tau_b, {tau_b}, [&](double tau) {
+        q = p0 + v0 * tau + 0.5 * tau * tau * acc;
+        qd = v0 + acc * tau;
+        qdd = acc;
+      });
+      t_start += tau_b;
+    }
+  }
+  // The goal exactly, at rest.
+  if (!tr.points.empty()) {
+    tr.points.back().position = pr.p.back();
+    tr.points.back().velocity.setZero();
+    tr.points.back().acceleration.setZero();
+  }
+  duration = tr.duration();
+  return tr;
+}
+
+// Blend sizes bisected per vertex: the largest beta_k (to 2^-steps of the largest, half the
+// shorter adjacent segment) whose curve's chords checkMotion certifies.
+struct BlendSearch {
+  std::vector<double> beta;
+  int checks = 0, failed = 0;
+  double max_deviation = 0.0;
+};
+
+BlendSearch searchBlends(const SmoothingContext& context, const Prepared& pr,
+                         const BlendGeometry& g, const TimeParameterizationOptions& o) {
+  const RobotModel& model = context.model;
+  const std::size_t ns = pr.d.size();
+  BlendSearch bs;
+  bs.beta.assign(ns + 1, 0.0);
+  const Eigen::Index nj = pr.v.size();
+  KinematicsData kin = model.makeData();
+  Eigen::VectorXd r(nj), rmax(nj), p0(nj), p2(nj), b2(nj), qa(nj), qb(nj);
+  MotionCheckResult mr;
+  for (std::size_t k = 1; k < ns; ++k) {
+    const double beta_max = 0.5 * std::min(g.L[k - 1], g.L[k]);
+    if (!(beta_max > 0.0)) continue;
+    const Eigen::VectorXd& p1 = pr.p[k];
+    auto certified = [&](double beta) {
+      p0 = p1 - g.u[k - 1] * beta;
+      p2 = p1 + g.u[k] * beta;
+      b2 = (g.u[k] - g.u[k - 1]).cwiseAbs() * (2.0 * beta);  // |B''(u)|, constant
+      rmax.setZero();
+      const Eigen::VectorXd* controls[3] = {&p0, &p1, &p2};
+      for (const Eigen::VectorXd* c : controls) {
+        if (model.forwardKinematics(*c, kin) != Status::kSuccess ||
+            model.bubbleRadii(kin, context.attached, r) != Status::kSuccess) {
+          return false;
+        }
+        rmax = rmax.cwiseMax(r);
+      }
+      const double w = model.motionBound(rmax, b2);  // chord deviation = w h^2 / 8
+      int n = 1;
+      if (w > 0.0) n = std::max(1, static_cast<int>(std::ceil(std::sqrt(w / (8.0 * o.chord_tolerance)))));
+      const double h = 1.0 / n;
+      bs.max_deviation = std::max(bs.max_deviation, w * h * h / 8.0);
+      auto at = [&](double uu, Eigen::VectorXd& out) {
+        out = (1.0 - uu) * (1.0 - uu) * p0 + 2.0 * uu * (1.0 - uu) * p1 + uu * uu * p2;
+      };
+      // The chords nearest the vertex first (the curve is farthest from the segments there).
+      for (int m = 0; m < n; ++m) {
+        const int c = m % 2 == 0 ? n / 2 + m / 2 : n / 2 - (m + 1) / 2;
+        if (c < 0 || c >= n) continue;
+        at(c * h, qa);
+        at((c + 1) * h, qb);
+        ++bs.checks;
+        if (context.validator.checkMotion(qa, qb, context.attached, mr) != Status::kSuccess ||
+            !mr.valid) {
+          ++bs.failed;
+          return false;
+        }
+      }
+      return true;
+    };
+    if (certified(beta_max)) {
+      bs.beta[k] = beta_max;
+      continue;
+    }
+    double lo = 0.0, hi = beta_max;
+    for (int step = 0; step < o.blend_bisection_steps; ++step) {
+      const double mid = 0.5 * (lo + hi);
+      if (certified(mid)) {
+        lo = mid;
+      } else {
+        hi = mid;
+      }
+    }
+    bs.beta[k] = lo;
+  }
+  return bs;
+}
+
 }  // namespace
 
 namespace {
@@ -523,6 +771,68 @@ Status timeSynchronized(const RobotModel& model, const Path& path,
   return Status::kSuccess;
 }
 
+namespace {
+
+// The blended timing of a verified path (no input check); fills the blend fields of `rep`.
+Trajectory blendedTrajectory(const SmoothingContext& context, const Path& path,
+                             const TimeParameterizationOptions& options,
+                             TimeParameterizationReport& rep) {
+  const Prepared pr = prepare(context.model, path, options);
+  const BlendGeometry g = blendGeometry(pr);
+  const BlendSearch bs = searchBlends(context, pr, g, options);
+  rep.motion_checks += bs.checks;
+  rep.failed_chords += bs.failed;
+  double duration = 0.0;
+  Trajectory tr = buildBlended(pr, g, bs.beta, options, duration);
+  const std::size_t ns = pr.d.size();
+  rep.interior_vertices = std::max(0, static_cast<int>(ns) - 1);
+  rep.blended_vertices = 0;
+  for (std::size_t k = 1; k < ns; ++k) rep.blended_vertices += bs.beta[k] > 0.0 ? 1 : 0;
+  rep.blended_duration = duration;
+  rep.max_chord_deviation = std::max(rep.max_chord_deviation, bs.max_deviation);
+  return tr;
+}
+
+}  // namespace
+
+Status timeBlended(const SmoothingContext& context, const Path& path,
+                   const TimeParameterizationOptions& options, Trajectory& out,
+                   TimeParameterizationReport* report) {
+  const auto start = Clock::now();
+  TimeParameterizationReport local;
+  TimeParameterizationReport& rep = report != nullptr ? *report : local;
+  rep = TimeParameterizationReport{};
+  const RobotModel& model = context.model;
+  if (checkPathForm(model, path) != Status::kSuccess || !optionsValid(options)) {
+    rep.status = Status::kInvalidInput;
+    return rep.status;
+  }
+  if (options.verify_input) {
+    SmoothingReport sr;
+    const Status s = verifyPath(context, path, &sr);
+    rep.motion_checks += sr.motion_checks;
+    if (s != Status::kSuccess) {
+      rep.status = s;
+      return s;
+    }
+  }
+  Trajectory tr = blendedTrajectory(context, path, options, rep);
+  const double sync = synchronizedDuration(model, path, options);
+  if (tr.duration() > sync) {
+    // Not expected (a blend never slows a corner down); the synchronized timing then.
+    timeSynchronized(model, path, options, tr);
+    rep.blended_vertices = 0;
+  }
+  rep.blended = true;
+  rep.shifted_synchronized = sync;
+  rep.synchronized_vertices = rep.interior_vertices - rep.blended_vertices;
+  out = std::move(tr);
+  rep.duration = out.duration();
+  rep.knots = static_cast<int>(out.points.size());
+  rep.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return Status::kSuccess;
+}
+
 Status timeInterleaved(const SmoothingContext& context, const Path& path,
                        const TimeParameterizationOptions& options, Trajectory& out,
                        TimeParameterizationReport* report) {
@@ -645,12 +955,27 @@ Status timeInterleaved(const SmoothingContext& context, const Path& path,
     }
   }
   const std::size_t ns = sync.size() - 1;
+  rep.per_joint_duration = b.trajectory.duration();
+  rep.interior_vertices = std::max(0, static_cast<int>(ns) - 1);
+  rep.max_chord_deviation = b.max_deviation;
+  if (options.blend_vertices && ns > 1) {
+    Trajectory blended = blendedTrajectory(context, path, options, rep);
+    if (blended.duration() < b.trajectory.duration()) {
+      out = std::move(blended);
+      rep.blended = true;
+      rep.shifted_vertices = 0;
+      rep.shifted_synchronized = synchronizedDuration(model, path, options);
+      rep.synchronized_vertices = rep.interior_vertices - rep.blended_vertices;
+      rep.duration = out.duration();
+      rep.knots = static_cast<int>(out.points.size());
+      rep.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+      return Status::kSuccess;
+    }
+  }
   out = std::move(b.trajectory);
   rep.duration = out.duration();
   rep.knots = static_cast<int>(out.points.size());
-  rep.interior_vertices = std::max(0, static_cast<int>(ns) - 1);
   for (std::size_t v = 1; v < ns; ++v) rep.synchronized_vertices += sync[v] >= kSync ? 1 : 0;
-  rep.max_chord_deviation = b.max_deviation;
   rep.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return Status::kSuccess;
 }

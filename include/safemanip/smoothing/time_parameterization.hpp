@@ -11,6 +11,8 @@
 /// motion exactly: a controller may sample it at any rate (1 kHz) and sees the limits kept.
 /// Continuous joints are unwrapped along the trajectory (positions may leave [-pi, pi)).
 
+#include <limits>
+
 #include "safemanip/core/trajectory.hpp"
 #include "safemanip/smoothing/path_smoothing.hpp"
 
@@ -41,6 +43,12 @@ struct TimeParameterizationOptions {
   /// failed chord"; the best verified trajectory found by then is returned (the synchronized one
   /// if none was verified).
   int max_fallback_rounds = 40;
+  /// Interleaved only: also time the path by blended path following (timeBlended) and return
+  /// whichever verified trajectory is faster.
+  bool blend_vertices = true;
+  /// Blended only: bisection steps on each vertex's blend size after the largest was refused
+  /// (resolution 2^-steps of the largest).
+  int blend_bisection_steps = 6;
 };
 
 /// What a parameterization did.
@@ -59,6 +67,15 @@ struct TimeParameterizationReport {
   double shifted_synchronized = 0.0;
   int interior_vertices = 0;
   double max_chord_deviation = 0.0;  ///< Largest bound of the curve's distance to a chord [m].
+  /// The returned trajectory is the blended path following (timeBlended), not the per-joint
+  /// interleaving.
+  bool blended = false;
+  /// Interior vertices with a blend of nonzero size (of the blended timing, when it was computed).
+  int blended_vertices = 0;
+  /// Duration of the blended timing [s] (NaN when it was not computed).
+  double blended_duration = std::numeric_limits<double>::quiet_NaN();
+  /// Duration of the per-joint interleaving [s] (NaN when it was not computed).
+  double per_joint_duration = std::numeric_limits<double>::quiet_NaN();
   double seconds = 0.0;            ///< Wall-clock time [s].
 };
 
@@ -126,5 +143,26 @@ SmoothingReport shiftJointMotions(const SmoothingContext& context, Path& path,
 Status timeInterleaved(const SmoothingContext& context, const Path& path,
                        const TimeParameterizationOptions& options, Trajectory& out,
                        TimeParameterizationReport* report = nullptr);
+
+/// Blended path following: the trajectory moves along the straight segments with one common
+/// path speed (time-optimal under the joint velocity and acceleration limits: accelerate,
+/// cruise, decelerate) and leaves them only around each interior vertex q_k, in a parabolic
+/// blend from q_k - beta_k u_{k-1} to q_k + beta_k u_k (u: unit segment directions in joint
+/// space, beta_k: the blend size [rad and m, joint-space Euclidean], at most half the shorter
+/// adjacent segment). In the blend every joint accelerates constantly, so the curve is the
+/// quadratic Bezier with control points q_k - beta_k u_{k-1}, q_k, q_k + beta_k u_k and passes
+/// the vertex at the distance beta_k |u_k - u_{k-1}| / 4; the corner speed s_k (path speed at
+/// both ends of the blend) is the largest with s_k^2 |u_k[j] - u_{k-1}[j]| / (2 beta_k) <= a_j
+/// and s_k within both segments' speed limits, lowered where a straight part between blends
+/// cannot brake or accelerate enough. Each vertex's blend size is bisected on its own: the
+/// largest size is tried first, and a blend is accepted when checkMotion certifies every chord
+/// of its curve (chord deviation weighted with the bubble radii at most chord_tolerance);
+/// a refused one is halved towards 0 blend_bisection_steps times (0: all joints stop at the
+/// vertex). The straight parts lie on the input's certified segments. The result is never
+/// slower than timeSynchronized (with every blend size 0 it is the synchronized trajectory).
+/// @return as timeInterleaved.
+Status timeBlended(const SmoothingContext& context, const Path& path,
+                   const TimeParameterizationOptions& options, Trajectory& out,
+                   TimeParameterizationReport* report = nullptr);
 
 }  // namespace safemanip
