@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "safemanip/core/error.hpp"
 
@@ -76,14 +77,18 @@ MotionValidator::MotionValidator(const RobotModel& model, const CollisionWorld& 
   bound_a_link_.resize(nl);
   bound_b_link_.resize(nl);
   link_has_shape_.assign(nl, 0);
-  pool_.resize(static_cast<std::size_t>(options.max_depth) + 3);
+  // Breadth-first levels hold at most 3 kProbeWidth + 2 nodes, the depth-first rest one more per
+  // level below them.
+  pool_.resize(3 * kProbeWidth + static_cast<std::size_t>(options.max_depth) + 5);
   for (Node& node : pool_) {
     node.q.resize(n);
     node.r.resize(n);
     node.env.resize(static_cast<Eigen::Index>(nl));
   }
   free_.reserve(pool_.size());
-  stack_.reserve(static_cast<std::size_t>(options.max_depth) + 2);
+  stack_.reserve(2 * kProbeWidth + static_cast<std::size_t>(options.max_depth) + 2);
+  level_.reserve(2 * kProbeWidth);  // swapped with next_
+  next_.reserve(2 * kProbeWidth);
 }
 
 void MotionValidator::prepareAttached(const AttachedObjects& attached) {
@@ -152,7 +157,10 @@ Status MotionValidator::evaluate(Node& n, const AttachedObjects& attached, doubl
                                      : world_.computeSelfPairDistances(model_, kin_, &attached, acm_,
                                                                       cap_self, pairs_, scratch_);
     if (st != Status::kSuccess) return Status::kInvalidInput;
-    if (n.self.size() != pairs_.size()) n.self.resize(pairs_.size());
+    if (n.self.size() != pairs_.size()) {
+      // Every node at once, so that checks after the first do not allocate.
+      for (Node& node : pool_) node.self.resize(pairs_.size());
+    }
     if (pair_link_a_.size() != pairs_.size()) {
       pair_link_a_.resize(pairs_.size());
       pair_link_b_.resize(pairs_.size());
@@ -349,36 +357,82 @@ Status MotionValidator::checkMotion(const Eigen::Ref<const Eigen::VectorXd>& q0,
     return Status::kSuccess;
   }
   na.refs = nb.refs = 1;
-  stack_.push_back({ia, ib, 0});
+  // Splits piece (a, b) at its midpoint; false when the check ends there (status in `ended`).
+  auto split = [&](const Piece& piece, Piece& left, Piece& right, Status& ended) {
+    if (piece.depth >= options_.max_depth || result.evaluations >= options_.max_evaluations ||
+        free_.empty()) {
+      ended = Status::kApproximate;
+      return false;
+    }
+    const Node& a = pool_[static_cast<std::size_t>(piece.a)];
+    const Node& b = pool_[static_cast<std::size_t>(piece.b)];
+    const double ta = a.t, tb = b.t;
+    const int im = allocNode();
+    Node& m = pool_[static_cast<std::size_t>(im)];
+    m.t = 0.5 * (ta + tb);
+    if (!kinematics(m) || evaluate(m, att, 0.5 * (tb - ta), result) != Status::kSuccess) {
+      ended = Status::kInvalidInput;
+      return false;
+    }
+    if (m.invalid) {
+      result.invalid_at = m.t;
+      ended = Status::kSuccess;
+      return false;
+    }
+    m.refs = 2;
+    left = {piece.a, im, piece.depth + 1};
+    right = {im, piece.b, piece.depth + 1};
+    return true;
+  };
+  // The coarse levels go breadth-first: a colliding segment is refuted at the coarsest level that
+  // shows the collision wherever it lies (left to right, a collision near the end would be found
+  // only after everything before it had been certified). A valid segment needs the same pieces in
+  // any order. Each level is ordered by t, so the certified prefix is known when a check ends.
+  level_.clear();
+  level_.push_back({ia, ib, 0});
+  while (!level_.empty() && level_.size() <= kProbeWidth) {
+    next_.clear();
+    for (const Piece& piece : level_) {
+      const Node& a = pool_[static_cast<std::size_t>(piece.a)];
+      const Node& b = pool_[static_cast<std::size_t>(piece.b)];
+      if (certified(a, b)) {
+        release(piece.a);
+        release(piece.b);
+        continue;
+      }
+      Piece left, right;
+      Status ended = Status::kSuccess;
+      if (!split(piece, left, right, ended)) {
+        result.certified_until =
+            next_.empty() ? a.t : pool_[static_cast<std::size_t>(next_.front().a)].t;
+        return ended;
+      }
+      next_.push_back(left);
+      next_.push_back(right);
+    }
+    std::swap(level_, next_);
+  }
+  // The finer levels depth-first, left to right, in memory bounded by the depth: everything left
+  // of the piece on top of the stack is certified.
+  stack_.clear();
+  for (auto it = level_.rbegin(); it != level_.rend(); ++it) stack_.push_back(*it);
   while (!stack_.empty()) {
     const Piece piece = stack_.back();
     stack_.pop_back();
-    Node& a = pool_[static_cast<std::size_t>(piece.a)];
-    Node& b = pool_[static_cast<std::size_t>(piece.b)];
+    const Node& a = pool_[static_cast<std::size_t>(piece.a)];
+    const Node& b = pool_[static_cast<std::size_t>(piece.b)];
+    result.certified_until = a.t;
     if (certified(a, b)) {
       result.certified_until = b.t;
       release(piece.a);
       release(piece.b);
       continue;
     }
-    if (piece.depth >= options_.max_depth || result.evaluations >= options_.max_evaluations ||
-        free_.empty()) {
-      return Status::kApproximate;
-    }
-    const int im = allocNode();
-    Node& m = pool_[static_cast<std::size_t>(im)];
-    m.t = 0.5 * (a.t + b.t);
-    if (!kinematics(m)) return Status::kInvalidInput;
-    if (evaluate(m, att, 0.5 * (b.t - a.t), result) != Status::kSuccess) {
-      return Status::kInvalidInput;
-    }
-    if (m.invalid) {
-      result.invalid_at = m.t;
-      return Status::kSuccess;
-    }
-    m.refs = 2;
-    stack_.push_back({im, piece.b, piece.depth + 1});
-    stack_.push_back({piece.a, im, piece.depth + 1});
+    Piece left, right;
+    Status ended = Status::kSuccess;
+    if (!split(piece, left, right, ended)) return ended;
+    stack_.push_back(right);
+    stack_.push_back(left);
   }
   result.valid = true;
   result.certified_until = 1.0;

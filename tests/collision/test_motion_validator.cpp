@@ -163,6 +163,28 @@ TEST_F(ValidatorFixture, SegmentThroughAnObstacleIsRefuted) {
   EXPECT_EQ(r.certified_until, 1.0);
 }
 
+TEST_F(ValidatorFixture, ACollisionNearTheEndIsRefutedAtTheCoarsestLevelThatShowsIt) {
+  // The plate of the test above at x = 3.5 on a 4 m drive along a wall 1 cm beside the platform:
+  // the platform overlaps the plate for base x in 3.19 .. 3.81, i.e. t in 0.7975 .. 0.9525. Of the
+  // midpoints in level order (1/2; 1/4, 3/4; 1/8, 3/8, 5/8, 7/8) only 7/8 lies in there:
+  // breadth-first, the check refutes at t = 0.875 after at most the two ends and those seven
+  // midpoints (left to right, it would first certify the drive along the wall up to t = 0.7975,
+  // in pieces of a few centimetres).
+  world.addObject("plate", Shape::box(0.02, 2.0, 0.2), at({3.5, 0, 0.1}));
+  world.addObject("wall", Shape::box(5.0, 0.1, 1.5), at({2.0, 0.2 + 0.01 + 0.05, 0.75}));
+  MotionValidator validator(model, world, AllowedCollisionMatrix(model));
+  VectorXd q0 = VectorXd::Zero(6), q1 = VectorXd::Zero(6);
+  q1[0] = 4.0;
+  MotionCheckResult r;
+  ASSERT_EQ(validator.checkMotion(q0, q1, nullptr, r), Status::kSuccess);
+  EXPECT_FALSE(r.valid);
+  EXPECT_DOUBLE_EQ(r.invalid_at, 0.875);
+  EXPECT_LE(r.evaluations, 9);
+  EXPECT_LE(r.certified_until, 3.19 / 4.0);
+  DenseChecker dense(model, world);
+  EXPECT_GT(dense.minClearance(q0, q1, 2000, r.certified_until), 0.0);
+}
+
 TEST_F(ValidatorFixture, NearlyTouchingMotionsAreCertified) {
   // A wall 1 cm beside the platform (half width 0.2 m) along the whole drive.
   world.addObject("wall", Shape::box(4.0, 0.1, 1.5), at({1.0, 0.2 + 0.01 + 0.05, 0.75}));

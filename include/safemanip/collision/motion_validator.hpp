@@ -85,8 +85,11 @@ class MotionValidator {
   MotionValidator(const RobotModel& model, const CollisionWorld& world,
                   AllowedCollisionMatrix acm, const MotionValidatorOptions& options = {});
 
-  /// Checks the straight segment from q0 to q1 (RobotModel::interpolate).
-  /// `attached == nullptr` uses the world's attached objects.
+  /// Checks the straight segment from q0 to q1 (RobotModel::interpolate) by bisection: a piece
+  /// is certified when the clearances at its ends exceed the displacement bound over it, or split
+  /// at its midpoint. The levels down to pieces of 1/32 of the segment go breadth-first (a
+  /// collision is refuted at the coarsest level that shows it, wherever it lies), the finer ones
+  /// depth-first, left to right. `attached == nullptr` uses the world's attached objects.
   /// @return kSuccess when decided (result.valid says how), kApproximate when neither certified
   /// nor refuted within max_depth / max_evaluations (result.valid is false), kInvalidInput for
   /// wrong sizes or non-finite values.
@@ -150,6 +153,9 @@ class MotionValidator {
   std::vector<Node> pool_;
   std::vector<int> free_;
   std::vector<Piece> stack_;
+  // Breadth-first levels of the coarse pieces (the last one has at most kProbeWidth pieces).
+  static constexpr std::size_t kProbeWidth = 16;
+  std::vector<Piece> level_, next_;
 };
 
 }  // namespace safemanip
