@@ -7,6 +7,7 @@
 //
 // Usage: eval_tracking [--seeds N] [--scene NAME]... [--duration S] [--json FILE] [--svg DIR]
 //                      [--camera-decimation D] [--threads T] [--debug-switches]
+//                      [--set NAME=VALUE]...
 //   --seeds N              seeds 0 .. N-1 per scene (default 20; seed 0 is the scene as written)
 //   --scene NAME           only this scene (repeatable): nominal, crowded, crossings, handover,
 //                          stop_and_go
@@ -19,6 +20,14 @@
 //   --threads T            runs seeds on T threads (default 1)
 //   --debug-switches       prints every identity switch of both trackers (seed, time, body,
 //                          old and new track, cause, distances, speeds) and the count per cause
+//   --set NAME=VALUE       sets an option of the tracker with features (the baseline stays
+//                          TrackerOptions().baseline()), repeatable; NAME is one of
+//                          motion_model (cv or imm), acceleration_noise, k_sigma,
+//                          min_body_radius, body_radius_margin, moving_significance,
+//                          min_moving_speed, moving_mode_probability, imm.standing_sojourn,
+//                          imm.walking_sojourn, imm.walking_acceleration_noise,
+//                          imm.standing_velocity_sigma, imm.standing_position_noise,
+//                          initial_standing_probability
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -44,9 +53,49 @@ using namespace safemanip::eval;
 [[noreturn]] void usage(const char* message) {
   std::fprintf(stderr,
                "eval_tracking: %s\nusage: eval_tracking [--seeds N] [--scene NAME]... "
-               "[--duration S] [--json FILE] [--svg DIR] [--camera-decimation D] [--threads T] [--debug-switches]\n",
+               "[--duration S] [--json FILE] [--svg DIR] [--camera-decimation D] [--threads T] "
+               "[--debug-switches] [--set NAME=VALUE]...\n",
                message);
   std::exit(2);
+}
+
+/// Sets one named tracker option (see --set) or exits with a usage message.
+void setOption(TrackerOptions& o, const std::string& assignment) {
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string::npos) usage(("--set needs NAME=VALUE, got '" + assignment + "'").c_str());
+  const std::string name = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  if (name == "motion_model") {
+    if (text == "cv") {
+      o.motion_model = MotionModel::kConstantVelocity;
+    } else if (text == "imm") {
+      o.motion_model = MotionModel::kImm;
+    } else {
+      usage(("--set motion_model needs cv or imm, got '" + text + "'").c_str());
+    }
+    return;
+  }
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v)) {
+    usage(("--set " + name + " needs a number, got '" + text + "'").c_str());
+  }
+  const std::map<std::string, double*> fields = {
+      {"acceleration_noise", &o.acceleration_noise},
+      {"k_sigma", &o.k_sigma},
+      {"min_body_radius", &o.min_body_radius},
+      {"body_radius_margin", &o.body_radius_margin},
+      {"moving_significance", &o.moving_significance},
+      {"min_moving_speed", &o.min_moving_speed},
+      {"moving_mode_probability", &o.moving_mode_probability},
+      {"initial_standing_probability", &o.initial_standing_probability},
+      {"imm.standing_sojourn", &o.imm.standing_sojourn},
+      {"imm.walking_sojourn", &o.imm.walking_sojourn},
+      {"imm.walking_acceleration_noise", &o.imm.walking_acceleration_noise},
+      {"imm.standing_velocity_sigma", &o.imm.standing_velocity_sigma},
+      {"imm.standing_position_noise", &o.imm.standing_position_noise}};
+  const auto it = fields.find(name);
+  if (it == fields.end()) usage(("--set: unknown option '" + name + "'").c_str());
+  *it->second = v;
 }
 
 long parseInteger(const std::string& flag, const char* text, long min) {
@@ -127,6 +176,8 @@ int main(int argc, char** argv) {
       threads = static_cast<int>(parseInteger(a, value(), 1));
     } else if (a == "--debug-switches") {
       debug_switches = true;
+    } else if (a == "--set") {
+      setOption(options.tracker, value());
     } else if (a == "--help" || a == "-h") {
       usage("the tracking evaluation (docs/tracking.md)");
     } else {
@@ -134,6 +185,9 @@ int main(int argc, char** argv) {
     }
   }
 
+  std::string arguments;
+  for (int i = 1; i < argc; ++i) arguments += (i > 1 ? " " : "") + std::string(argv[i]);
+  std::printf("eval_tracking %s\n", arguments.c_str());
   try {
     std::vector<EvalScene> scenes;
     if (scene_names.empty()) {
@@ -182,7 +236,8 @@ int main(int argc, char** argv) {
     if (!json_path.empty()) {
       std::ofstream out(json_path);
       SAFEMANIP_CHECK(out.good(), FileError, json_path, ": cannot open for writing");
-      out << "{\"program\": \"eval_tracking\", \"seeds\": " << seeds
+      out << "{\"program\": \"eval_tracking\", \"arguments\": \"" << arguments
+          << "\", \"seeds\": " << seeds
           << ", \"camera_decimation\": " << options.camera_decimation
           << ", \"wall_seconds\": " << total << ", \"scenes\": [";
       for (std::size_t i = 0; i < figures.size(); ++i) {

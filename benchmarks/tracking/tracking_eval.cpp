@@ -18,12 +18,14 @@
 #include "safemanip/sim/sim_world.hpp"
 #include "safemanip/sim/top_view_svg.hpp"
 #include "safemanip/tracking/assignment.hpp"
+#include "safemanip/tracking/footprint_area.hpp"
 
 namespace safemanip::eval {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
 /// Ids of different runs live in disjoint ranges: run index << kRunShift.
 constexpr int kRunShift = 32;
 /// Truth ids of static objects start here (bodies are 1 .. number of bodies).
@@ -215,13 +217,19 @@ double HorizonFigures::coverage() const noexcept {
 double HorizonFigures::meanAreaRatio() const noexcept {
   return samples > 0 ? area_ratio_sum / static_cast<double>(samples) : kNaN;
 }
-double HorizonFigures::medianAreaRatio() const {
-  if (area_ratios.empty()) return kNaN;
-  std::vector<float> v = area_ratios;
+namespace {
+double medianOf(std::vector<float> v) {
+  if (v.empty()) return kNaN;
   const std::size_t mid = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
   return v[mid];
 }
+}  // namespace
+double HorizonFigures::medianAreaRatio() const { return medianOf(area_ratios); }
+double HorizonFigures::ellipseCoverage() const noexcept {
+  return samples > 0 ? static_cast<double>(inside_ellipse) / static_cast<double>(samples) : kNaN;
+}
+double HorizonFigures::medianEllipseAreaRatio() const { return medianOf(ellipse_area_ratios); }
 
 double TrackerScore::velocityRmse() const noexcept {
   return velocity_samples > 0 ? std::sqrt(velocity_sq_error / static_cast<double>(velocity_samples))
@@ -248,6 +256,13 @@ void TrackerScore::merge(const TrackerScore& o) {
     h.area_ratio_sum += o.horizons[k].area_ratio_sum;
     h.area_ratios.insert(h.area_ratios.end(), o.horizons[k].area_ratios.begin(),
                          o.horizons[k].area_ratios.end());
+    h.inside_ellipse += o.horizons[k].inside_ellipse;
+    h.ellipse_area_ratios.insert(h.ellipse_area_ratios.end(),
+                                 o.horizons[k].ellipse_area_ratios.begin(),
+                                 o.horizons[k].ellipse_area_ratios.end());
+  }
+  for (int i = 0; i < 2; ++i) {
+    bound_pairs[i].insert(bound_pairs[i].end(), o.bound_pairs[i].begin(), o.bound_pairs[i].end());
   }
   laser_ms.insert(laser_ms.end(), o.laser_ms.begin(), o.laser_ms.end());
   depth_ms.insert(depth_ms.end(), o.depth_ms.begin(), o.depth_ms.end());
@@ -260,6 +275,228 @@ void TrackerScore::merge(const TrackerScore& o) {
   stats.late_updates_skipped += o.stats.late_updates_skipped;
   stats.points_robot += o.stats.points_robot;
   stats.points_inserted += o.stats.points_inserted;
+}
+
+// ---- bound of the predicted area -------------------------------------------------------------
+
+namespace {
+
+/// The smallest x with at least ceil(share n) of the values <= x.
+double shareQuantile(std::vector<double> v, double share) {
+  if (v.empty()) return kNaN;
+  const auto need = static_cast<std::size_t>(std::ceil(share * static_cast<double>(v.size())));
+  const std::size_t i = std::min(v.size() - 1, need == 0 ? 0 : need - 1);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
+  return v[i];
+}
+
+double medianOfDoubles(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  const std::size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  return v[mid];
+}
+
+/// A footprint about the origin (a pair's error is the true centre relative to the prediction).
+FootprintAt pairFootprint(double body_radius, const Eigen::Vector2d& axes,
+                          double orientation) {
+  FootprintAt f;
+  f.center = Eigen::Vector2d::Zero();
+  f.body_radius = body_radius;
+  f.semi_axes = axes;
+  f.orientation = orientation;
+  f.radius = body_radius + std::max(axes.x(), axes.y());
+  return f;
+}
+
+/// Smallest parameter x in [0, 1e3] (bisection) with at least ceil(share n) pairs inside
+/// make(pair, x); +inf if even 1e3 does not reach it. make must grow with x.
+template <typename Make>
+double fitParameter(const std::vector<PredictionPair>& pairs, double share, Make make) {
+  const auto need = static_cast<std::int64_t>(std::ceil(share * static_cast<double>(pairs.size())));
+  const auto enough = [&](double x) {
+    std::int64_t in = 0;
+    for (const PredictionPair& p : pairs) {
+      if (footprintContainsDisc(make(p, x), p.error, p.true_radius)) ++in;
+    }
+    return in >= need;
+  };
+  double lo = 0.0, hi = 0.05;
+  if (enough(lo)) return 0.0;
+  while (!enough(hi)) {
+    lo = hi;
+    hi *= 2.0;
+    if (hi > 1e3) return kInf;
+  }
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (enough(mid) ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+template <typename Make>
+ShapeBound evaluateShape(const std::string& name, const std::vector<PredictionPair>& pairs,
+                         double share, Make make, double aspect = 1.0) {
+  ShapeBound b;
+  b.shape = name;
+  b.aspect = aspect;
+  b.parameter = fitParameter(pairs, share, make);
+  std::int64_t in = 0;
+  std::vector<double> ratios;
+  ratios.reserve(pairs.size());
+  for (const PredictionPair& p : pairs) {
+    const FootprintAt f = make(p, b.parameter);
+    if (footprintContainsDisc(f, p.error, p.true_radius)) ++in;
+    ratios.push_back(footprintArea(f) / (kPi * p.true_radius * p.true_radius));
+  }
+  b.coverage = pairs.empty() ? kNaN : static_cast<double>(in) / static_cast<double>(pairs.size());
+  b.median_area_ratio = medianOfDoubles(ratios);
+  return b;
+}
+
+double velocityAngle(const PredictionPair& p) {
+  return p.velocity.norm() > 1e-9 ? std::atan2(p.velocity.y(), p.velocity.x()) : 0.0;
+}
+
+}  // namespace
+
+PredictionBound predictionBound(const std::vector<PredictionPair>& pairs, double share) {
+  PredictionBound b;
+  b.pairs = static_cast<std::int64_t>(pairs.size());
+  if (pairs.empty()) return b;
+  std::vector<double> err, along, across, body_minus_true;
+  std::int64_t below = 0;
+  for (const PredictionPair& p : pairs) {
+    err.push_back(p.error.norm());
+    const double a = velocityAngle(p);
+    const Eigen::Vector2d u(std::cos(a), std::sin(a));
+    along.push_back(std::abs(p.error.dot(u)));
+    across.push_back(std::abs(p.error.x() * u.y() - p.error.y() * u.x()));
+    body_minus_true.push_back(p.body_radius - p.true_radius);
+    if (p.body_radius < p.true_radius) ++below;
+  }
+  b.error_median = medianOfDoubles(err);
+  b.error_p95 = shareQuantile(err, share);
+  b.along_p95 = shareQuantile(along, share);
+  b.across_p95 = shareQuantile(across, share);
+  b.body_minus_true_median = medianOfDoubles(body_minus_true);
+  b.body_below_true = static_cast<double>(below) / static_cast<double>(pairs.size());
+
+  const Eigen::Vector2d none = Eigen::Vector2d::Zero();
+  b.shapes.push_back(evaluateShape("disc r_true + s", pairs, share,
+                                   [&](const PredictionPair& p, double x) {
+                                     return pairFootprint(p.true_radius + x, none, 0.0);
+                                   }));
+  b.shapes.push_back(evaluateShape("disc r_body + s", pairs, share,
+                                   [&](const PredictionPair& p, double x) {
+                                     return pairFootprint(p.body_radius + x, none, 0.0);
+                                   }));
+  b.shapes.push_back(evaluateShape(
+      "disc r_body + k sqrt(lambda_max)", pairs, share, [&](const PredictionPair& p, double x) {
+        Eigen::Vector2d axes;
+        double angle = 0.0;
+        covarianceEllipse(p.covariance, x, axes, angle);
+        return pairFootprint(p.body_radius + axes.x(), none, 0.0);
+      }));
+  b.shapes.push_back(evaluateShape(
+      "r_body + k-sigma ellipse", pairs, share, [&](const PredictionPair& p, double x) {
+        Eigen::Vector2d axes;
+        double angle = 0.0;
+        covarianceEllipse(p.covariance, x, axes, angle);
+        return pairFootprint(p.body_radius, axes, angle);
+      }));
+  b.shapes.push_back(evaluateShape(
+      "r_true + k-sigma ellipse", pairs, share, [&](const PredictionPair& p, double x) {
+        Eigen::Vector2d axes;
+        double angle = 0.0;
+        covarianceEllipse(p.covariance, x, axes, angle);
+        return pairFootprint(p.true_radius, axes, angle);
+      }));
+  ShapeBound best;
+  best.median_area_ratio = kInf;
+  for (double aspect : {0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0}) {
+    ShapeBound v = evaluateShape(
+        "r_body + velocity ellipse", pairs, share,
+        [&](const PredictionPair& p, double x) {
+          return pairFootprint(p.body_radius, Eigen::Vector2d(aspect * x, x), velocityAngle(p));
+        },
+        aspect);
+    if (v.median_area_ratio < best.median_area_ratio) best = v;
+  }
+  b.shapes.push_back(best);
+
+  // The constant-velocity oracle: its error in place of the tracker's, the true radius, the
+  // velocity direction of the track (the truth's would be the same within the gate).
+  std::vector<PredictionPair> oracle = pairs;
+  std::vector<double> oracle_err;
+  for (PredictionPair& p : oracle) {
+    p.error = p.oracle_error;
+    oracle_err.push_back(p.error.norm());
+  }
+  b.oracle_error_median = medianOfDoubles(oracle_err);
+  b.oracle_error_p95 = shareQuantile(oracle_err, share);
+  b.shapes.push_back(evaluateShape("CV oracle: disc r_true + s", oracle, share,
+                                   [&](const PredictionPair& p, double x) {
+                                     return pairFootprint(p.true_radius + x, none, 0.0);
+                                   }));
+  ShapeBound best_oracle;
+  best_oracle.median_area_ratio = kInf;
+  for (double aspect : {0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0}) {
+    ShapeBound v = evaluateShape(
+        "CV oracle: r_true + velocity ellipse", oracle, share,
+        [&](const PredictionPair& p, double x) {
+          return pairFootprint(p.true_radius, Eigen::Vector2d(aspect * x, x), velocityAngle(p));
+        },
+        aspect);
+    if (v.median_area_ratio < best_oracle.median_area_ratio) best_oracle = v;
+  }
+  b.shapes.push_back(best_oracle);
+  return b;
+}
+
+std::string toText(const PredictionBound& b) {
+  std::ostringstream o;
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "    %lld pairs; |centre error| median %.3f m, p95 %.3f m (along / across the "
+                "velocity p95 %.3f / %.3f m); r_body - r_true median %+.3f m, r_body < r_true in "
+                "%.1f %%\n",
+                static_cast<long long>(b.pairs), b.error_median, b.error_p95, b.along_p95,
+                b.across_p95, b.body_minus_true_median, 100.0 * b.body_below_true);
+  o << line;
+  std::snprintf(line, sizeof(line),
+                "    constant-velocity oracle (true position and velocity now): |centre error| "
+                "median %.3f m, p95 %.3f m\n",
+                b.oracle_error_median, b.oracle_error_p95);
+  o << line;
+  for (const ShapeBound& s : b.shapes) {
+    std::snprintf(line, sizeof(line),
+                  "    %-34s parameter %7.3f aspect %4.2f: inside %.3f, median area ratio %.2f\n",
+                  s.shape.c_str(), s.parameter, s.aspect, s.coverage, s.median_area_ratio);
+    o << line;
+  }
+  return o.str();
+}
+
+std::string toJson(const PredictionBound& b) {
+  std::ostringstream o;
+  o << "{\"pairs\": " << b.pairs << ", \"error_median\": " << number(b.error_median)
+    << ", \"error_p95\": " << number(b.error_p95) << ", \"along_p95\": " << number(b.along_p95)
+    << ", \"across_p95\": " << number(b.across_p95)
+    << ", \"oracle_error_median\": " << number(b.oracle_error_median)
+    << ", \"oracle_error_p95\": " << number(b.oracle_error_p95)
+    << ", \"body_minus_true_median\": " << number(b.body_minus_true_median)
+    << ", \"body_below_true\": " << number(b.body_below_true) << ", \"shapes\": [";
+  for (std::size_t i = 0; i < b.shapes.size(); ++i) {
+    const ShapeBound& s = b.shapes[i];
+    o << (i ? ", " : "") << "{\"shape\": \"" << s.shape << "\", \"parameter\": "
+      << number(s.parameter) << ", \"aspect\": " << number(s.aspect)
+      << ", \"coverage\": " << number(s.coverage)
+      << ", \"median_area_ratio\": " << number(s.median_area_ratio) << "}";
+  }
+  o << "]}";
+  return o.str();
 }
 
 // ---- one run ---------------------------------------------------------------------------------
@@ -466,6 +703,20 @@ RunRecord runScene(const EvalScene& spec, std::uint64_t seed, const RunOptions& 
           const double ratio = r > 0.0 ? (fp.radius * fp.radius) / (r * r) : kInf;
           h.area_ratio_sum += ratio;
           h.area_ratios.push_back(static_cast<float>(ratio));
+          if (footprintContainsDisc(fp, c, r)) ++h.inside_ellipse;
+          h.ellipse_area_ratios.push_back(
+              static_cast<float>(r > 0.0 ? footprintArea(fp) / (kPi * r * r) : kInf));
+          const int bound_index = f == 0 ? 0 : (std::abs(h.horizon - 0.5) < 1e-6 ? 1 : -1);
+          if (bound_index >= 0) {
+            PredictionPair pair;
+            pair.error = c - fp.center;
+            pair.true_radius = r;
+            pair.body_radius = fp.body_radius;
+            pair.covariance = fp.covariance;
+            pair.velocity = ob->velocity;
+            pair.oracle_error = c - (body.position + body.velocity * (fp.time - t));
+            score.bound_pairs[bound_index].push_back(pair);
+          }
         }
       }
     }
@@ -700,9 +951,13 @@ std::string toJson(const SceneFigures& f) {
       o << (k ? ", " : "") << "{\"horizon\": " << number(h.horizon)
         << ", \"samples\": " << h.samples << ", \"coverage\": " << number(h.coverage())
         << ", \"area_ratio_mean\": " << number(h.meanAreaRatio())
-        << ", \"area_ratio_median\": " << number(h.medianAreaRatio()) << "}";
+        << ", \"area_ratio_median\": " << number(h.medianAreaRatio())
+        << ", \"ellipse_coverage\": " << number(h.ellipseCoverage())
+        << ", \"ellipse_area_ratio_median\": " << number(h.medianEllipseAreaRatio()) << "}";
     }
     o << "]";
+    o << ", \"bound_0.0\": " << toJson(predictionBound(s.bound_pairs[0]))
+      << ", \"bound_0.5\": " << toJson(predictionBound(s.bound_pairs[1]));
     o << ", \"laser_update_ms\": {\"frames\": " << s.laser_ms.size()
       << ", \"p50\": " << number(percentile(s.laser_ms, 0.5))
       << ", \"p99\": " << number(percentile(s.laser_ms, 0.99)) << "}";
@@ -786,6 +1041,10 @@ std::string table(const SceneFigures& f) {
       h1 ? h1->medianAreaRatio() : kNaN, "<= 2.5");
   row("area / footprint @ 0.5 s (mean)", h0 ? h0->meanAreaRatio() : kNaN,
       h1 ? h1->meanAreaRatio() : kNaN, "");
+  row("inside ellipse area @ 0.5 s", h0 ? h0->ellipseCoverage() : kNaN,
+      h1 ? h1->ellipseCoverage() : kNaN, ">= 0.95");
+  row("ellipse area / footprint @ 0.5 s", h0 ? h0->medianEllipseAreaRatio() : kNaN,
+      h1 ? h1->medianEllipseAreaRatio() : kNaN, "<= 2.5 (median)");
   row("laser update p50 / p99 [ms]", percentile(f.score[0].laser_ms, 0.5),
       percentile(f.score[1].laser_ms, 0.5), "");
   row("", percentile(f.score[0].laser_ms, 0.99), percentile(f.score[1].laser_ms, 0.99), "");
@@ -798,6 +1057,16 @@ std::string table(const SceneFigures& f) {
                   h.medianAreaRatio());
     o << line;
   }
+  o << "\n  the same with the ellipse areas (body disc + k-sigma ellipse):\n   ";
+  for (const HorizonFigures& h : f.score[0].horizons) {
+    std::snprintf(line, sizeof(line), " %.1f:%.3f/%.2f", h.horizon, h.ellipseCoverage(),
+                  h.medianEllipseAreaRatio());
+    o << line;
+  }
+  o << "\n  bound of the predicted area (features, 95 % of the pairs; oracle shapes fitted "
+       "afterwards), horizon 0:\n"
+    << toText(predictionBound(f.score[0].bound_pairs[0])) << "  horizon 0.5 s:\n"
+    << toText(predictionBound(f.score[0].bound_pairs[1]));
   o << '\n';
   return o.str();
 }

@@ -143,10 +143,62 @@ struct HorizonFigures {
   std::int64_t inside = 0;           ///< ... whose true footprint lies inside the predicted disc
   double area_ratio_sum = 0.0;       ///< Sum of r_pred^2 / r_true^2
   std::vector<float> area_ratios;    ///< Every ratio (for the median)
+  /// The same with the tighter area of FootprintAt (body disc + covariance ellipse,
+  /// footprintContainsDisc / footprintArea): inside it, and area / (pi r_true^2).
+  std::int64_t inside_ellipse = 0;
+  std::vector<float> ellipse_area_ratios;
   double coverage() const noexcept;  ///< inside / samples (NaN without samples)
   double meanAreaRatio() const noexcept;
   double medianAreaRatio() const;
+  double ellipseCoverage() const noexcept;  ///< inside_ellipse / samples
+  double medianEllipseAreaRatio() const;
 };
+
+/// One (track, truth) pair at one horizon, kept for the bound of the predicted area
+/// (predictionBound).
+struct PredictionPair {
+  Eigen::Vector2d error = Eigen::Vector2d::Zero();  ///< True footprint centre - predicted [m]
+  double true_radius = 0.0;                         ///< [m]
+  double body_radius = 0.0;                         ///< The track's body radius [m]
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  ///< Predicted position covariance [m^2]
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();    ///< The track's velocity now [m/s]
+  /// The error of the constant-velocity oracle: true footprint centre minus (true position now
+  /// + true velocity now x horizon) [m]; what no constant-velocity prediction can beat.
+  Eigen::Vector2d oracle_error = Eigen::Vector2d::Zero();
+};
+
+/// The smallest area of one shape family that contains the true footprints of a given share
+/// of the pairs (an oracle: its one parameter is fitted to the pairs afterwards).
+struct ShapeBound {
+  std::string shape;         ///< What the family is (see predictionBound)
+  double parameter = 0.0;    ///< The fitted parameter (slack [m] or k)
+  double aspect = 1.0;       ///< Along / across the velocity (velocity-aligned ellipses)
+  double coverage = 0.0;     ///< Share of the pairs inside with that parameter
+  double median_area_ratio = 0.0;  ///< Median of area / (pi r_true^2) over the pairs
+};
+
+/// What bounds the predicted area at one horizon, over pairs: the centre error (median and
+/// 95th percentile of |error|), the body radius against the true one, and the smallest shape of
+/// each family reaching `share` containment: the disc r_true + s (true radius known, constant
+/// slack), the disc r_body + s, the disc r_body + k sqrt(lambda_max) (the tracker's disc with a
+/// fitted k), the Minkowski sum of the disc r_body and the k-sigma ellipse of the covariance
+/// (fitted k; also with r_true in place of r_body), and of the disc r_body and an ellipse along
+/// the track's velocity with constant semi-axes (fitted aspect and size); then the same
+/// constant-slack disc and velocity ellipse about the constant-velocity oracle's centre with the
+/// true radius (the best any constant-velocity prediction can do with these shapes).
+struct PredictionBound {
+  std::int64_t pairs = 0;
+  double error_median = 0.0, error_p95 = 0.0;  ///< |error| [m]
+  double oracle_error_median = 0.0, oracle_error_p95 = 0.0;  ///< |oracle_error| [m]
+  double along_p95 = 0.0, across_p95 = 0.0;    ///< |error| along / across the velocity [m]
+  double body_minus_true_median = 0.0;         ///< r_body - r_true [m]
+  double body_below_true = 0.0;                ///< Share of pairs with r_body < r_true
+  std::vector<ShapeBound> shapes;
+};
+PredictionBound predictionBound(const std::vector<PredictionPair>& pairs, double share = 0.95);
+/// The bound as text (one line per shape) and as JSON.
+std::string toText(const PredictionBound& bound);
+std::string toJson(const PredictionBound& bound);
 
 /// What one tracker scored in one run (or, merged, in several).
 struct TrackerScore {
@@ -154,6 +206,8 @@ struct TrackerScore {
   double velocity_sq_error = 0.0;  ///< Sum of |v_track - v_true|^2 [m^2/s^2]
   std::int64_t moving_tp = 0, moving_fp = 0, moving_fn = 0, moving_tn = 0;  ///< positive: moving
   std::vector<HorizonFigures> horizons;    ///< k = 0 .. horizon / step
+  /// Every pair at horizon 0 ([0]) and at 0.5 s ([1]), for predictionBound.
+  std::vector<PredictionPair> bound_pairs[2];
   std::vector<double> laser_ms, depth_ms;  ///< processFrame wall times [ms]
   std::uint64_t tracks_created = 0;
   TrackerStats stats;  ///< The tracker's counters at the end (summed over merged runs)

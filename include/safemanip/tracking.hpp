@@ -5,6 +5,7 @@
 /// association and the tracking metrics (CLEAR MOT, IDF1, HOTA).
 
 #include "safemanip/tracking/assignment.hpp"
+#include "safemanip/tracking/footprint_area.hpp"
 #include "safemanip/tracking/hypotheses.hpp"
 #include "safemanip/tracking/imm.hpp"
 #include "safemanip/tracking/kalman.hpp"

@@ -1,6 +1,7 @@
 safemanip_add_module(tracking
   SOURCES
     assignment.cpp
+    footprint_area.cpp
     imm.cpp
     kalman.cpp
     metrics.cpp

@@ -9,18 +9,13 @@
 #include "safemanip/collision/point_classifier.hpp"
 #include "safemanip/core/error.hpp"
 #include "safemanip/tracking/assignment.hpp"
+#include "safemanip/tracking/footprint_area.hpp"
 
 namespace safemanip {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double largestEigenvalue(const Eigen::Matrix2d& P) noexcept {
-  const double a = P(0, 0), b = 0.5 * (P(0, 1) + P(1, 0)), d = P(1, 1);
-  const double h = 0.5 * (a - d);
-  return 0.5 * (a + d) + std::sqrt(h * h + b * b);
-}
 
 int popcount(std::uint32_t v) noexcept { return static_cast<int>(std::bitset<32>(v).count()); }
 
@@ -911,8 +906,9 @@ Status Tracker::predict(double stamp, ObstaclePredictions& out) const noexcept {
         p = t.state;
       f.center = p.position();
       f.covariance = p.positionCovariance();
-      f.radius =
-          t.body_radius + m.opt.k_sigma * std::sqrt(std::max(0.0, largestEigenvalue(f.covariance)));
+      f.body_radius = t.body_radius;
+      covarianceEllipse(f.covariance, m.opt.k_sigma, f.semi_axes, f.orientation);
+      f.radius = t.body_radius + f.semi_axes.x();
       f.height = std::isfinite(t.height) ? t.height : ceiling;
     }
   }

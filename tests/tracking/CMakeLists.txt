@@ -6,6 +6,7 @@ safemanip_add_test(test_tracking
   SOURCES
     ../common/allocation_counter.cpp
     test_assignment.cpp
+    test_footprint_area.cpp
     test_imm.cpp
     test_kalman.cpp
     test_metrics.cpp

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <Eigen/Eigenvalues>
 #include <map>
 #include <memory>
 
@@ -12,6 +13,7 @@
 #include "safemanip/core/random.hpp"
 #include "safemanip/core/resources.hpp"
 #include "safemanip/core/urdf_model.hpp"
+#include "safemanip/tracking/footprint_area.hpp"
 #include "safemanip/tracking/tracker.hpp"
 
 namespace safemanip {
@@ -336,6 +338,7 @@ TEST(Tracker, ImmTracksWalkingAndStandingTarget) {
 }
 
 TEST(Tracker, PredictionContainsTheTrueFootprint) {
+  constexpr double kPi = 3.14159265358979323846;
   // A ring of radius 0.25 m moving at constant velocity, its measured position noisy
   // (Gaussian, sigma 3 cm per axis, a fixed seed). At 0.5 s ahead the true footprint disc lies
   // inside the predicted disc in >= 95 % of the frames, and the covariance enlargement adds at
@@ -350,7 +353,7 @@ TEST(Tracker, PredictionContainsTheTrueFootprint) {
   Tracker tr({cloud()}, o);
   const Eigen::Vector2d p0(-2.5, -1.0), v(0.9, 0.4);
   const double r_true = 0.25;
-  int n = 0, inside = 0;
+  int n = 0, inside = 0, inside_ellipse = 0;
   double area_ratio_max = 0.0;
   for (int k = 0; k <= 180; ++k) {
     const double t = k / 30.0;
@@ -368,12 +371,28 @@ TEST(Tracker, PredictionContainsTheTrueFootprint) {
     const Eigen::Vector2d truth = p0 + v * (t + 0.5);
     ++n;
     if ((truth - f.center).norm() + r_true <= f.radius) ++inside;
+    // The tighter area: the body disc plus the k-sigma ellipse of the covariance (eigenvalues
+    // from Eigen's solver), inside the disc; it must contain the truth as often.
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(f.covariance);
+    EXPECT_NEAR(f.semi_axes.x(), o.k_sigma * std::sqrt(eig.eigenvalues()(1)), 1e-9);
+    EXPECT_NEAR(f.semi_axes.y(), o.k_sigma * std::sqrt(std::max(0.0, eig.eigenvalues()(0))), 1e-9);
+    if (eig.eigenvalues()(1) - eig.eigenvalues()(0) > 1e-6 * eig.eigenvalues()(1)) {
+      // The major axis along the eigenvector of the larger eigenvalue (any axis for a circle).
+      EXPECT_NEAR(std::abs(std::cos(f.orientation) * eig.eigenvectors()(0, 1) +
+                           std::sin(f.orientation) * eig.eigenvectors()(1, 1)),
+                  1.0, 1e-6);
+    }
+    EXPECT_NEAR(f.body_radius, tr.tracks()[0].body_radius, 1e-12);
+    EXPECT_NEAR(f.radius, f.body_radius + f.semi_axes.x(), 1e-12);
+    EXPECT_LE(footprintArea(f), kPi * f.radius * f.radius + 1e-12);
+    if (footprintContainsDisc(f, truth, r_true)) ++inside_ellipse;
     // The enlargement's share of the area: predicted disc against the estimated body disc.
     const double body = tr.tracks()[0].body_radius;
     EXPECT_NEAR(body, r_true, 0.06) << "seed " << seed;
     area_ratio_max = std::max(area_ratio_max, (f.radius * f.radius) / (body * body));
   }
   EXPECT_GE(inside, 0.95 * n) << "seed " << seed << ": " << inside << " of " << n;
+  EXPECT_GE(inside_ellipse, 0.95 * n) << "seed " << seed << ": " << inside_ellipse << " of " << n;
   EXPECT_LE(area_ratio_max, 2.5) << "seed " << seed;
 }
 

@@ -20,8 +20,17 @@ struct FootprintAt {
   /// Position covariance [m^2] of the centre.
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();
   /// Radius of a disc about `center` that contains the obstacle at this time, the covariance
-  /// enlargement included [m].
+  /// enlargement included [m]: for consumers that want discs; it encloses the tighter area below.
   double radius = 0.0;
+  /// The tighter area, if the producer sets it: the Minkowski sum of the disc of `body_radius`
+  /// and the ellipse about `center` with semi-axes `semi_axes` (major, minor; >= 0) [m], the
+  /// major axis at `orientation` [rad] from world x. Its area is pi a b + perimeter(a, b) r +
+  /// pi r^2 (r = body_radius). A tracker sets semi_axes = k sqrt(eigenvalues of `covariance`),
+  /// so that radius = body_radius + semi_axes[0]. All zero (a producer that sets only `radius`):
+  /// the area is the disc of `radius`.
+  double body_radius = 0.0;
+  Eigen::Vector2d semi_axes = Eigen::Vector2d::Zero();
+  double orientation = 0.0;
   double height = 0.0;  ///< Height above the floor of the obstacle's top [m].
 };
 
