@@ -454,20 +454,50 @@ double cornerSpeed(const BlendGeometry& g, const Prepared& pr, std::size_t k, do
   return s;
 }
 
-// The blended trajectory for blend sizes beta (beta[0] = beta[N] = 0); its duration in `duration`.
-Trajectory buildBlended(const Prepared& pr, const BlendGeometry& g, const std::vector<double>& beta,
-                        const TimeParameterizationOptions& o, double& duration) {
+// Corner speeds s (s[0] = s[N] = 0) and straight-part lengths D for blend sizes beta
+// (beta[0] = beta[N] = 0): each corner's limit, lowered to what the straight parts between can
+// reach by accelerating or braking (forward, then backward).
+void cornerSpeeds(const Prepared& pr, const BlendGeometry& g, const std::vector<double>& beta,
+                  std::vector<double>& s, std::vector<double>& D) {
   const std::size_t ns = pr.d.size();
-  std::vector<double> s(ns + 1, 0.0), D(ns, 0.0);
+  s.assign(ns + 1, 0.0);
+  D.assign(ns, 0.0);
   for (std::size_t k = 1; k < ns; ++k) s[k] = cornerSpeed(g, pr, k, beta[k]);
   for (std::size_t i = 0; i < ns; ++i) D[i] = std::max(0.0, g.L[i] - beta[i] - beta[i + 1]);
-  // Corner speeds every straight part can reach from its neighbours (forward, then backward).
   for (std::size_t i = 0; i < ns; ++i) {
     s[i + 1] = std::min(s[i + 1], std::sqrt(s[i] * s[i] + 2.0 * g.A[i] * D[i]));
   }
   for (std::size_t i = ns; i-- > 0;) {
     s[i] = std::min(s[i], std::sqrt(s[i + 1] * s[i + 1] + 2.0 * g.A[i] * D[i]));
   }
+}
+
+// Duration of the blended trajectory for blend sizes beta [s].
+double blendedDuration(const Prepared& pr, const BlendGeometry& g,
+                       const std::vector<double>& beta) {
+  std::vector<double> s, D;
+  cornerSpeeds(pr, g, beta, s, D);
+  double t = 0.0;
+  for (std::size_t i = 0; i < D.size(); ++i) {
+    StraightPart sp;
+    sp.D = D[i];
+    sp.u0 = s[i];
+    sp.u1 = s[i + 1];
+    sp.V = g.V[i];
+    sp.A = g.A[i];
+    sp.solve();
+    t += sp.duration();
+    if (i + 1 < D.size() && beta[i + 1] > 0.0 && s[i + 1] > 0.0) t += 2.0 * beta[i + 1] / s[i + 1];
+  }
+  return t;
+}
+
+// The blended trajectory for blend sizes beta (beta[0] = beta[N] = 0); its duration in `duration`.
+Trajectory buildBlended(const Prepared& pr, const BlendGeometry& g, const std::vector<double>& beta,
+                        const TimeParameterizationOptions& o, double& duration) {
+  const std::size_t ns = pr.d.size();
+  std::vector<double> s, D;
+  cornerSpeeds(pr, g, beta, s, D);
   Trajectory tr;
   const Eigen::Index nj = pr.v.size();
   Eigen::VectorXd q(nj), qd(nj), qdd(nj);
@@ -562,7 +592,16 @@ BlendSearch searchBlends(const SmoothingContext& context, const Prepared& pr,
   Eigen::VectorXd r(nj), rmax(nj), p0(nj), p2(nj), b2(nj), qa(nj), qb(nj);
   MotionCheckResult mr;
   for (std::size_t k = 1; k < ns; ++k) {
-    const double beta_max = 0.5 * std::min(g.L[k - 1], g.L[k]);
+    // Half the shorter segment, and no more than the corner needs to be passed at the segments'
+    // speed limit: a larger blend would not be faster, only farther from the segments.
+    double beta_max = 0.5 * std::min(g.L[k - 1], g.L[k]);
+    const double v_corner = std::min(g.V[k - 1], g.V[k]);
+    double beta_needed = 0.0;
+    for (Eigen::Index j = 0; j < nj; ++j) {
+      beta_needed = std::max(beta_needed, v_corner * v_corner *
+                                              std::abs(g.u[k][j] - g.u[k - 1][j]) / (2.0 * pr.a[j]));
+    }
+    if (beta_needed > 1e-9) beta_max = std::min(beta_max, beta_needed);  // else collinear
     if (!(beta_max > 0.0)) continue;
     const Eigen::VectorXd& p1 = pr.p[k];
     auto certified = [&](double beta) {
@@ -615,6 +654,20 @@ BlendSearch searchBlends(const SmoothingContext& context, const Prepared& pr,
       }
     }
     bs.beta[k] = lo;
+  }
+  // A blend whose corner speed is low (a sharp turn of a joint that is not the segments'
+  // slowest) can cost more than stopping at the vertex: keep a blend only where it saves time.
+  double best = blendedDuration(pr, g, bs.beta);
+  for (std::size_t k = 1; k < ns; ++k) {
+    if (!(bs.beta[k] > 0.0)) continue;
+    const double kept = bs.beta[k];
+    bs.beta[k] = 0.0;
+    const double t = blendedDuration(pr, g, bs.beta);
+    if (t < best) {
+      best = t;
+    } else {
+      bs.beta[k] = kept;
+    }
   }
   return bs;
 }

@@ -431,3 +431,172 @@ TEST(TimeParameterization, ContinuousBaseYawTakesTheShortWayUnwrapped) {
 
 }  // namespace
 }  // namespace safemanip
+
+#include "common/dense_check.hpp"
+
+namespace safemanip {
+namespace {
+
+using Eigen::VectorXd;
+using test::ArmScene;
+using test::armAt;
+using test::lwr4;
+
+// Dense re-check of a trajectory: its 1 kHz samples as a path, every 0.001 rad between them.
+test::DenseCheck denseCheckTrajectory(const ArmScene& scene, const Trajectory& t) {
+  const RobotModel& m = lwr4();
+  Path p;
+  VectorXd q(m.numJoints()), qd(m.numJoints());
+  const int steps = static_cast<int>(std::ceil(t.duration() / 1e-3));
+  for (int k = 0; k <= steps; ++k) {
+    EXPECT_EQ(t.sample(std::min(k * 1e-3, t.duration()), q, qd), Status::kSuccess);
+    p.waypoints.push_back(q);
+  }
+  return test::denseCheck(m, scene.world, AllowedCollisionMatrix(m), p);
+}
+
+TEST(TimeParameterization, BlendedRightAngleCornerSavesByHand) {
+  // Joint 1 (yaw) 0 -> 1, then joint 2 (tilt) 0 -> 1; both with v = 1.92 rad/s, a = 4.7 rad/s^2.
+  // Without obstacles the blend is as large as passing the corner at v needs: the joints'
+  // accelerations v^2 |du_j| / (2 beta) <= a with |du_j| = 1 give beta = v^2 / (2a) = 0.39
+  // (below half a segment). Time: two straight parts v / a + (1 - 2 beta) / v (accelerating over
+  // beta, cruising), the blend 2 beta / v: in all v / a + 2 / v; synchronized 2 (1 / v + v / a):
+  // the saving is exactly v / a.
+  ArmScene scene(false);
+  const RobotModel& m = lwr4();
+  const double v = m.velocityLimits()[0], a = m.accelerationLimits()[0];
+  ASSERT_DOUBLE_EQ(v, m.velocityLimits()[1]);
+  ASSERT_DOUBLE_EQ(a, m.accelerationLimits()[1]);
+  const double beta = v * v / (2.0 * a);
+  ASSERT_LT(beta, 0.5);
+  VectorXd q1 = armAt(1.0, 0.0), q2 = armAt(1.0, 1.0);
+  const Path p{{armAt(0.0, 0.0), q1, q2}};
+  Trajectory t;
+  TimeParameterizationReport r;
+  ASSERT_EQ(timeBlended(*scene.context, p, {}, t, &r), Status::kSuccess);
+  EXPECT_NEAR(t.duration(), v / a + 2.0 / v, 1e-9);
+  EXPECT_NEAR(synchronizedDuration(m, p) - t.duration(), v / a, 1e-9);
+  EXPECT_EQ(r.blended_vertices, 1);
+  EXPECT_TRUE(r.blended);
+  // Mid-blend the arm passes the Bezier midpoint (1 - beta / 4, beta / 4), beta |du| / 4 from
+  // the vertex, with velocity v (u_1 + u_2) / 2.
+  const double t_mid = v / a + (1.0 - 2.0 * beta) / v + beta / v;
+  VectorXd q(7), qd(7);
+  ASSERT_EQ(t.sample(t_mid, q, qd), Status::kSuccess);
+  EXPECT_NEAR(q[0], 1.0 - beta / 4.0, 1e-9);
+  EXPECT_NEAR(q[1], beta / 4.0, 1e-9);
+  EXPECT_NEAR(qd[0], 0.5 * v, 1e-9);
+  EXPECT_NEAR(qd[1], 0.5 * v, 1e-9);
+  EXPECT_NEAR((q - q1).norm(), beta * std::sqrt(2.0) / 4.0, 1e-9);
+  // Straight parts on the segments: a quarter of the way along, only joint 1 has moved.
+  ASSERT_EQ(t.sample(0.2, q, qd), Status::kSuccess);
+  EXPECT_NEAR(q[0], 0.5 * a * 0.2 * 0.2, 1e-9);
+  EXPECT_NEAR(q[1], 0.0, 1e-12);
+  ASSERT_EQ(t.sample(t.duration(), q, qd), Status::kSuccess);
+  EXPECT_NEAR((q - q2).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(qd.norm(), 0.0, 1e-12);
+  expectLimitsAtEveryMillisecond(t, 1.0, 1.0, "right-angle blend");
+  // A collinear vertex (joint 1 on 0 -> 0.5 -> 1.5): no deviation, the blend keeps the speed.
+  Trajectory c;
+  ASSERT_EQ(timeBlended(*scene.context, Path{{armAt(0.0, 0.0), armAt(0.5, 0.0), armAt(1.5, 0.0)}},
+                        {}, c, &r),
+            Status::kSuccess);
+  // Hand computation: beta 0.25; corner speed sqrt(2 a 0.25) (reached by accelerating over the
+  // first 0.25), kept for the blend's 0.5, then a trapezoid from it to rest over 0.75.
+  const double s = std::sqrt(2.0 * a * 0.25);
+  const double vp = std::min(v, std::sqrt((2.0 * a * 0.75 + s * s) / 2.0));
+  const double last = (vp - s) / a + vp / a +
+                      (0.75 - (vp * vp - s * s) / (2.0 * a) - vp * vp / (2.0 * a)) / vp;
+  EXPECT_NEAR(c.duration(), s / a + 0.5 / s + last, 1e-9);
+}
+
+TEST(TimeParameterization, BisectedBlendsAroundTheBoxKeepEveryLimitAndAreSafe) {
+  // Over the box: the largest blends cut the corners into the box, so they are bisected per
+  // vertex. Faster than synchronized, every limit at every 1 kHz sample, and the dense re-check
+  // (0.001 rad) finds no collision; without the box the blends are the largest and faster.
+  ArmScene scene(true), free_scene(false);
+  // The path goes down beside the box at yaw -y, over it at tilt t and down beside it at +y,
+  // with y the smallest yaw (to 0.02 rad) at which the stretched arm still passes beside the box
+  // and t the lowest tilt (most stretched arm, to 0.01 rad) at which the sweep over it is
+  // certified: both corners then lie at the box's edge, and every corner cut dips towards it.
+  double y = 0.6;
+  while (y > 0.1 && scene.valid(armAt(-(y - 0.02), M_PI / 2), armAt(-(y - 0.02), 0.7)) &&
+         scene.valid(armAt(y - 0.02, M_PI / 2), armAt(y - 0.02, 0.7))) {
+    y -= 0.02;
+  }
+  double tilt = 0.7;
+  while (tilt + 0.01 < M_PI / 2 && scene.valid(armAt(-y, tilt + 0.01), armAt(y, tilt + 0.01))) {
+    tilt += 0.01;
+  }
+  ASSERT_GT(tilt, 0.75);
+  ASSERT_LT(y, 0.55);
+  const Path p{{armAt(-y, M_PI / 2), armAt(-y, tilt), armAt(y, tilt), armAt(y, M_PI / 2)}};
+  Trajectory blended, free_blended, sync, inter;
+  TimeParameterizationReport r, rf, ri;
+  ASSERT_EQ(timeBlended(*scene.context, p, {}, blended, &r), Status::kSuccess);
+  ASSERT_EQ(timeBlended(*free_scene.context, p, {}, free_blended, &rf), Status::kSuccess);
+  ASSERT_EQ(timeSynchronized(lwr4(), p, {}, sync), Status::kSuccess);
+  EXPECT_GT(r.failed_chords, 0);
+  EXPECT_EQ(rf.failed_chords, 0);
+  EXPECT_EQ(r.blended_vertices, 2);
+  EXPECT_LT(blended.duration(), sync.duration());
+  EXPECT_LT(free_blended.duration(), blended.duration());
+  std::printf("box: synchronized %.4f s, bisected blends %.4f s, largest blends %.4f s, %d checks\n",
+              sync.duration(), blended.duration(), free_blended.duration(), r.motion_checks);
+  expectLimitsAtEveryMillisecond(blended, 1.0, 1.0, "bisected blends");
+  const test::DenseCheck dense = denseCheckTrajectory(scene, blended);
+  EXPECT_FALSE(dense.collides()) << dense.colliding_configurations << " colliding of "
+                                 << dense.configurations;
+  // The largest blends do cut into the box (what the bisection avoided).
+  EXPECT_TRUE(denseCheckTrajectory(scene, free_blended).collides());
+  // timeInterleaved keeps the faster of the per-joint interleaving and the blends.
+  ASSERT_EQ(timeInterleaved(*scene.context, p, {}, inter, &ri), Status::kSuccess);
+  EXPECT_NEAR(inter.duration(), std::min(ri.per_joint_duration, blended.duration()), 1e-12);
+  EXPECT_FALSE(denseCheckTrajectory(scene, inter).collides());
+}
+
+TEST(TimeParameterization, BlendedIsNeverSlowerThanSynchronizedOnRandomPaths) {
+  ArmScene scene(false);
+  const RobotModel& m = lwr4();
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    Rng rng(seed);
+    Path p;
+    VectorXd q(7);
+    for (int k = 0; k < 5; ++k) {
+      m.sampleUniform(rng, q);
+      p.waypoints.push_back(0.4 * q);  // near the upright pose: free of self-collision
+    }
+    TimeParameterizationOptions o;
+    o.velocity_scale = seed == 2 ? 0.5 : 1.0;
+    o.acceleration_scale = seed == 3 ? 0.25 : 1.0;
+    Trajectory t;
+    TimeParameterizationReport r;
+    const Status st = timeBlended(*scene.context, p, o, t, &r);
+    if (st == Status::kInvalidInput) continue;  // a random segment self-collides
+    ASSERT_EQ(st, Status::kSuccess) << "seed " << seed;
+    EXPECT_LT(t.duration(), synchronizedDuration(m, p, o)) << "seed " << seed;
+    EXPECT_GE(r.blended_vertices, 1) << "seed " << seed;
+    expectLimitsAtEveryMillisecond(t, o.velocity_scale, o.acceleration_scale,
+                                   "blended seed " + std::to_string(seed));
+  }
+}
+
+TEST(TimeParameterization, BlendedBadInput) {
+  ArmScene scene(true);
+  Trajectory t;
+  t.points.resize(2);
+  EXPECT_EQ(timeBlended(*scene.context, Path{{armAt(0, 0)}}, {}, t), Status::kInvalidInput);
+  EXPECT_EQ(t.points.size(), 2u);
+  TimeParameterizationOptions o;
+  o.blend_bisection_steps = -1;
+  EXPECT_EQ(timeBlended(*scene.context, Path{{armAt(0, 0), armAt(0.1, 0)}}, o, t),
+            Status::kInvalidInput);
+  const Path colliding{{armAt(-1.0, M_PI / 2), armAt(1.0, M_PI / 2)}};
+  EXPECT_EQ(timeBlended(*scene.context, colliding, {}, t), Status::kInvalidInput);
+  VectorXd nan_q = armAt(0, 0);
+  nan_q[3] = std::nan("");
+  EXPECT_EQ(timeBlended(*scene.context, Path{{armAt(0, 0), nan_q}}, {}, t), Status::kInvalidInput);
+}
+
+}  // namespace
+}  // namespace safemanip
