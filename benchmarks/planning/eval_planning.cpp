@@ -88,7 +88,12 @@
 // --filter SUBSTRING (only the problems whose id, e.g. "cage_panda/0001" or "place/", contains
 // it; generated and numbered as without the filter), --optimization-time T (both of our
 // planners run RRT* and improve for T s after their first solution, for path lengths at equal
-// time; their time columns then include T).
+// time; their time columns then include T), --rrt-option key=value (repeatable: one of
+// CartesianRrtOptions' range, approach_probability, approach_step, approach_candidates,
+// approach_platform_weight, lazy_approach_checks, bidirectional, greedy_extension,
+// lazy_rewiring for ours-rrt*; booleans as 0 / 1), --verbose also prints every run of our
+// planners with its statistics (iterations, vertices, checks, approach attempts and how they
+// ended, goal roots).
 //
 // --write-raw-paths FILE: every returned raw path (before smoothing), for the smoothing
 // evaluation. Text: a first comment line, then per path a line
@@ -115,6 +120,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -144,6 +150,7 @@ constexpr unsigned kMaxIkSamples = 1000000;
 
 struct Problem {
   std::string id;
+  std::size_t index = 0;  // position in the set before --filter (the planners' seed depends on it)
   std::shared_ptr<CollisionWorld> world;
   AllowedCollisionMatrix acm;
   VectorXd start;
@@ -172,6 +179,8 @@ struct Options {
   // solution (the single-stage one in its tree, the two-stage one in configuration space), so
   // that their path lengths compare at equal time.
   double optimization_time = 0.0;
+  // --rrt-option key=value: CartesianRrtOptions of ours-rrt* changed from the defaults.
+  std::vector<std::pair<std::string, double>> rrt_options;
   std::vector<std::string> planners = {"ours-rrt*", "ours-two-stage", "ompl-rrtc-ik",
                                        "ompl-rrt*-dC", "ompl-rrtc-ik-disc"};
 };
@@ -515,12 +524,27 @@ struct Run {
   double seconds = 0.0;
   Path raw, smoothed;
   PathMetrics raw_metrics, smoothed_metrics;
+  std::string diagnostics;  // our planners' statistics (printed with --verbose)
 };
 
 struct Stats {
   std::vector<Run> runs;
 };
 
+
+// --rrt-option: the CartesianRrtOptions that the evaluation may change (booleans as 0 / 1).
+void setRrtOption(CartesianRrtOptions& o, const std::string& key, double value) {
+  if (key == "range") o.range = value;
+  else if (key == "approach_probability") o.approach_probability = value;
+  else if (key == "approach_step") o.approach_step = value;
+  else if (key == "approach_candidates") o.approach_candidates = static_cast<int>(value);
+  else if (key == "approach_platform_weight") o.approach_platform_weight = value;
+  else if (key == "lazy_approach_checks") o.lazy_approach_checks = value != 0.0;
+  else if (key == "bidirectional") o.bidirectional = value != 0.0;
+  else if (key == "greedy_extension") o.greedy_extension = value != 0.0;
+  else if (key == "lazy_rewiring") o.lazy_rewiring = value != 0.0;
+  else throw std::invalid_argument("--rrt-option: unknown option '" + key + "'");
+}
 
 Run runPlanner(const std::string& planner, const ProblemSet& set, const Problem& p,
                const Options& opt, std::uint64_t seed) {
@@ -537,12 +561,15 @@ Run runPlanner(const std::string& planner, const ProblemSet& set, const Problem&
       o.optimize = true;
       o.seed = seed;
       o.optimization_time = opt.optimization_time;
+      for (const auto& [key, value] : opt.rrt_options) setRrtOption(o, key, value);
       CartesianRrt rrt(m, validator, o);
       char buf[200];
       std::snprintf(buf, sizeof buf,
-                    "range %.3g, approach probability %.3g, approach step %.3g m, rewire "
-                    "factor %.3g, optimization time %.3g s",
-                    o.range, o.approach_probability, o.approach_step, o.rewire_factor,
+                    "range %.3g, approach probability %.3g, approach step %.3g m, platform "
+                    "weight %.3g, lazy approach checks %d, bidirectional %d, rewire factor %.3g, "
+                    "optimization time %.3g s",
+                    o.range, o.approach_probability, o.approach_step, o.approach_platform_weight,
+                    o.lazy_approach_checks ? 1 : 0, o.bidirectional ? 1 : 0, o.rewire_factor,
                     o.optimization_time);
       run.settings = buf;
       s = rrt.plan(p.start, p.goal, TerminationCondition::after(opt.time_limit), result);
@@ -567,6 +594,17 @@ Run runPlanner(const std::string& planner, const ProblemSet& set, const Problem&
     run.seconds = seconds(t0);
     run.success = s == Status::kSuccess && run.seconds <= opt.time_limit;
     if (s == Status::kSuccess) run.raw = result.path;
+    const PlannerStatistics& st = result.stats;
+    char diag[320];
+    std::snprintf(diag, sizeof diag,
+                  "%s: %.4f s, %ld iterations, %d vertices, %ld state / %ld motion checks, "
+                  "approaches %d (%d reached, %d collided, %d stalled), %d goal roots, IK %d "
+                  "solves %.4f s",
+                  toString(s), run.seconds, st.iterations, st.vertices, st.state_checks,
+                  st.motion_checks, st.approach_attempts, st.approach_successes,
+                  st.approach_collisions, st.approach_stalls, st.goal_roots, st.ik_solves,
+                  st.ik_seconds);
+    run.diagnostics = diag;
   } else {
     bench::OmplStateMap map(m);
     const bool discretized = planner == "ompl-rrtc-ik-disc";
@@ -800,11 +838,20 @@ int run(int argc, char** argv) {
     else if (a == "--planners") opt.planners = split(value());
     else if (a == "--verbose") opt.verbose = true;
     else if (a == "--filter") opt.filter = value();
+    else if (a == "--rrt-option") {
+      const std::string kv = value();
+      const std::size_t eq = kv.find('=');
+      if (eq == std::string::npos) {
+        std::cerr << "--rrt-option needs key=value, got '" << kv << "'\n";
+        return 2;
+      }
+      opt.rrt_options.emplace_back(kv.substr(0, eq), std::stod(kv.substr(eq + 1)));
+    }
     else {
       std::cerr << "usage: eval_planning [--problems N] [--time-limit S] [--seed S] "
                    "[--set panda|omnirob|all] [--data-dir DIR] [--problems-dir DIR] "
                    "[--json FILE] [--write-raw-paths FILE] [--planners a,b,...] [--verbose] "
-                   "[--filter SUBSTRING]\n";
+                   "[--filter SUBSTRING] [--optimization-time T] [--rrt-option key=value]...\n";
       return 2;
     }
   }
@@ -830,6 +877,9 @@ int run(int argc, char** argv) {
     } else {
       std::printf("skipping the OmniRob set: %s\n", why.c_str());
     }
+  }
+  for (ProblemSet& set : sets) {
+    for (std::size_t i = 0; i < set.problems.size(); ++i) set.problems[i].index = i;
   }
   if (!opt.filter.empty()) {
     for (ProblemSet& set : sets) {
@@ -860,7 +910,13 @@ int run(int argc, char** argv) {
       std::vector<Run> runs;
       for (std::size_t i = 0; i < set.problems.size(); ++i) {
         const Problem& p = set.problems[i];
-        runs.push_back(runPlanner(planner, set, p, opt, opt.seed * 7919u + i));
+        runs.push_back(runPlanner(planner, set, p, opt, opt.seed * 7919u + p.index));
+        if (opt.verbose) {
+          std::printf("    %s %s %s %.4f s %s\n", p.id.c_str(), planner.c_str(),
+                      runs.back().success ? "solved" : "FAILED", runs.back().seconds,
+                      runs.back().diagnostics.c_str());
+          std::fflush(stdout);
+        }
         if (raw.is_open() && !runs.back().raw.empty()) {
           const Run& last = runs.back();
           raw << "# " << set.name << " " << p.id << " " << planner << " "

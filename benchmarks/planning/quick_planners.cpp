@@ -11,9 +11,10 @@
 //
 // Usage: quick_planners [--problems N] [--deadline S] [--optimization-time S] [--seed K]
 //                       [--approach-probability P] [--single-tree]
-// --single-tree: CartesianRrt as the paper describes it (one tree, one step per sample, RRT*
-// rewiring from the first vertex: greedy_extension, bidirectional and lazy_rewiring off), the
-// baseline of the defaults.
+// --single-tree: CartesianRrt as the paper describes it (one tree, one step per sample, every
+// approach step certified and a vertex, RRT* rewiring from the first vertex: greedy_extension,
+// bidirectional, lazy_rewiring and lazy_approach_checks off; the platform weight does not
+// matter for the fixed LWR4), the baseline of the defaults.
 
 #include <algorithm>
 #include <cmath>
@@ -143,6 +144,7 @@ int main(int argc, char** argv) {
     rrt_options.greedy_extension = false;
     rrt_options.bidirectional = false;
     rrt_options.lazy_rewiring = false;
+    rrt_options.lazy_approach_checks = false;
   }
   CartesianRrtOptions star_options = rrt_options;
   star_options.optimize = true;

@@ -61,12 +61,14 @@ struct CartesianRrt::Impl {
   // Extends the tree toward target (greedily if greedy_extension); the last vertex added, or -1.
   int extend(const Eigen::VectorXd& target);
   int pickApproachStart();
+  // Certifies chain_ from index `from` (already in a tree) toward `to`, step by step or lazily
+  // (lazy_approach_checks); add(t, a) is called for every configuration t joined (from a).
+  // Returns the index of the last configuration joined.
+  template <class Add>
+  int walk(int from, int to, Add&& add);
   void approach(int v);
 
   // ---- the second tree (bidirectional) ---------------------------------------------------------
-  // Roots the second tree at a goal configuration (valid, within the goal) and adds the chain
-  // walked back from it while certified; chain[0] is the goal configuration.
-  void addGoalChain(const std::vector<Eigen::VectorXd>& chain);
   // Extends the second tree toward target; the last vertex added (or the one on target), -1 if
   // blocked at once; `reached` says whether it is on target.
   int extendGoalTree(const Eigen::VectorXd& target, bool& reached);
@@ -247,24 +249,6 @@ int CartesianRrt::Impl::extendGoalTree(const Eigen::VectorXd& target, bool& reac
   }
 }
 
-void CartesianRrt::Impl::addGoalChain(const std::vector<Eigen::VectorXd>& chain) {
-  if (chain.empty()) return;
-  const int existing = goal_tree.nearest(metric, chain.front().data());
-  if (existing >= 0 && metric.distance(goal_tree.at(existing), chain.front().data()) < 1e-3) return;
-  if (!checker.stateValid(chain.front())) return;
-  ++stats->goal_roots;
-  int prev = goal_tree.add(chain.front(), -1, 0.0);
-  for (std::size_t i = 1; i < chain.size(); ++i) {
-    q_step = goal_tree.config(prev);
-    if (!checker.motionValid(q_step, chain[i])) break;
-    prev = goal_tree.add(chain[i], prev, goal_tree.cost(prev) + metric.distance(q_step, chain[i]));
-  }
-  // The first tree may reach the chain's collision-free end at once.
-  const Eigen::VectorXd end = goal_tree.config(prev);
-  const int s = extend(end);
-  if (s >= 0 && goal_vertices.empty() && metric.distance(tree.at(s), end.data()) <= 1e-12) graft(s, prev);
-}
-
 void CartesianRrt::Impl::graft(int s, int g) {
   int prev = s;
   for (int u = g; u >= 0; u = goal_tree.parent(u)) {
@@ -308,6 +292,25 @@ int CartesianRrt::Impl::pickApproachStart() {
   return popped[k].second;
 }
 
+template <class Add>
+int CartesianRrt::Impl::walk(int from, int to, Add&& add) {
+  const int dir = to >= from ? 1 : -1;
+  const bool lazy = options.lazy_approach_checks;
+  int a = from;
+  int t = lazy ? to : a + dir;
+  while (a != to) {
+    if (checker.motionValid(chain_[static_cast<std::size_t>(a)], chain_[static_cast<std::size_t>(t)])) {
+      add(t, a);
+      a = t;
+      t = lazy ? to : a + dir;
+      continue;
+    }
+    if (t == a + dir) break;  // the very next configuration is not reachable: blocked
+    t = a + (t - a) / 2;      // bisect (|t - a| >= 2, so t moves strictly between a and t)
+  }
+  return a;
+}
+
 void CartesianRrt::Impl::approach(int v) {
   ++stats->approach_attempts;
   const Eigen::Isometry3d start_pose = pose[static_cast<std::size_t>(v)];
@@ -315,72 +318,78 @@ void CartesianRrt::Impl::approach(int v) {
   const double d = options.cartesian_metric.distance(start_pose, target);
   const int steps = std::max(1, static_cast<int>(std::ceil(d / options.approach_step)));
   const Eigen::Quaterniond r0(start_pose.linear()), r1(target.linear());
-  q_near = tree.config(v);
-  Eigen::VectorXd q_cur = q_near;  // the descent's configuration (beyond a collision too)
-  int prev = v;
-  bool blocked = false;  // a motion of the chain was invalid: the rest only seeks a goal root
+  // 1. The approach chain: chain_[0] is the vertex, chain_[k] the descent's configuration for
+  // the k-th waypoint of the straight Cartesian line; no collision checks yet.
   chain_.clear();
+  chain_.emplace_back(tree.config(v));
   IkResult ik;
   const int fine_iterations = std::max(options.approach_iterations, fine->options().max_iterations);
+  Eigen::Isometry3d reached = Eigen::Isometry3d::Identity();
+  bool stalled = false;
   for (int k = 1; k <= steps; ++k) {
     const double s = static_cast<double>(k) / steps;
     Eigen::Isometry3d waypoint = Eigen::Isometry3d::Identity();
     waypoint.linear() = r0.slerp(s, r1).normalized().toRotationMatrix();
     waypoint.translation() = (1.0 - s) * start_pose.translation() + s * target.translation();
     if (k == steps) waypoint = target;
-    q_new = q_cur;
+    q_new = chain_.back();
     IkSolver& solver = k == steps ? *fine : *coarse;
     const int iterations = k == steps ? fine_iterations : options.approach_iterations;
     const Status st = solver.descend(waypoint, q_new, iterations, ik);
     if (st == Status::kInvalidInput || st == Status::kInvalidGoal || !q_new.allFinite()) return;
-    Eigen::Isometry3d reached = Eigen::Isometry3d::Identity();
     if (fine->framePose(q_new, reached) != Status::kSuccess) return;
-    // A descent that falls behind the line (a joint limit, a singularity) ends the approach;
-    // the bidirectional variant still tries a direct descent to the goal for a goal root.
+    // A descent that falls behind the line (a joint limit, a singularity) ends the chain.
     if ((k < steps && options.cartesian_metric.distance(reached, waypoint) > 0.5 * options.approach_step) ||
-        !model.withinLimits(q_new)) {
-      if (!blocked) ++stats->approach_stalls;
-      if (!options.bidirectional) return;
-      q_new = q_cur;
-      if (fine->descend(target, q_new, 4 * fine_iterations, ik) != Status::kSuccess) return;
-      if (fine->framePose(q_new, reached) != Status::kSuccess || !detail::withinGoal(*goal_, reached) ||
-          !model.withinLimits(q_new)) {
-        return;
+        !model.withinLimits(q_new) || (k == steps && !detail::withinGoal(*goal_, reached))) {
+      stalled = true;
+      break;
+    }
+    chain_.push_back(q_new);
+  }
+  if (stalled) {
+    ++stats->approach_stalls;
+    // The bidirectional variant still tries a direct descent from the chain's end to the goal.
+    if (options.bidirectional) {
+      q_new = chain_.back();
+      if (fine->descend(target, q_new, 4 * fine_iterations, ik) == Status::kSuccess &&
+          fine->framePose(q_new, reached) == Status::kSuccess && detail::withinGoal(*goal_, reached) &&
+          model.withinLimits(q_new)) {
+        chain_.push_back(q_new);
+        stalled = false;
       }
-      if (!blocked && checker.motionValid(q_near, q_new)) {
-        insert(q_new, prev, false);
-        ++stats->approach_successes;
-        return;
-      }
-      chain_.clear();
-      chain_.push_back(q_new);
-      addGoalChain(chain_);
-      return;
-    }
-    q_cur = q_new;
-    if (blocked) {
-      chain_.push_back(q_new);
-      continue;
-    }
-    if (!checker.motionValid(q_near, q_new)) {  // a collision: the chain so far stays
-      ++stats->approach_collisions;
-      if (!options.bidirectional) return;
-      blocked = true;
-      chain_.push_back(q_new);
-      continue;
-    }
-    prev = insert(q_new, prev, false);
-    q_near = q_new;
-    if (detail::withinGoal(*goal_, reached)) {
-      ++stats->approach_successes;
-      return;
     }
   }
-  if (!blocked || chain_.empty()) return;
-  Eigen::Isometry3d reached = Eigen::Isometry3d::Identity();
-  if (fine->framePose(chain_.back(), reached) != Status::kSuccess || !detail::withinGoal(*goal_, reached)) return;
-  std::reverse(chain_.begin(), chain_.end());
-  addGoalChain(chain_);
+  const int last = static_cast<int>(chain_.size()) - 1;
+  if (last == 0) return;
+  // 2. Certify the chain forward from the vertex (lazily: the longest certified straight
+  // segments, bisected when refused); the configurations it joins become vertices.
+  int prev = v;
+  const int ok = walk(0, last, [&](int t, int) {
+    prev = insert(chain_[static_cast<std::size_t>(t)], prev, false);
+  });
+  if (ok == last) {
+    if (!stalled) ++stats->approach_successes;
+    return;
+  }
+  ++stats->approach_collisions;
+  // 3. Bidirectional: a goal configuration the chain reached beyond the collision roots the
+  // second tree, with the chain walked back from it while certified.
+  if (!options.bidirectional || stalled) return;
+  const Eigen::VectorXd& root = chain_[static_cast<std::size_t>(last)];
+  const int existing = goal_tree.nearest(metric, root.data());
+  if (existing >= 0 && metric.distance(goal_tree.at(existing), root.data()) < 1e-3) return;
+  if (!checker.stateValid(root)) return;
+  ++stats->goal_roots;
+  int gprev = goal_tree.add(root, -1, 0.0);
+  walk(last, ok + 1, [&](int t, int a) {
+    const Eigen::VectorXd& q = chain_[static_cast<std::size_t>(t)];
+    gprev = goal_tree.add(q, gprev, goal_tree.cost(gprev) +
+                                        metric.distance(chain_[static_cast<std::size_t>(a)].data(), q.data()));
+  });
+  // The first tree may reach the walked-back end at once.
+  const Eigen::VectorXd end_q = goal_tree.config(gprev);
+  const int s = extend(end_q);
+  if (s >= 0 && goal_vertices.empty() && metric.distance(tree.at(s), end_q.data()) <= 1e-12) graft(s, gprev);
 }
 
 Status CartesianRrt::Impl::run(const Eigen::VectorXd& start, const CartesianGoal* goal,
@@ -430,6 +439,17 @@ Status CartesianRrt::Impl::run(const Eigen::VectorXd& start, const CartesianGoal
     if (s != Status::kSuccess) return finish(s);
     IkOptions fine_options = detail::ikOptionsForGoal(options.ik, model, *goal);
     fine_options.collision_free = false;
+    if (options.approach_platform_weight != 1.0) {
+      Eigen::VectorXd w = Eigen::VectorXd::Ones(n);
+      bool any = false;
+      for (int j = 0; j < n; ++j) {
+        if (model.joints()[static_cast<std::size_t>(j)].planar_base) {
+          w[j] = options.approach_platform_weight;
+          any = true;
+        }
+      }
+      if (any) fine_options.joint_weights = w;
+    }
     IkOptions coarse_options = fine_options;
     coarse_options.position_tolerance = std::max(fine_options.position_tolerance, 0.05 * options.approach_step);
     coarse_options.orientation_tolerance =
@@ -467,7 +487,8 @@ Status CartesianRrt::Impl::run(const Eigen::VectorXd& start, const CartesianGoal
     // more than further approaches, which become rarer with every root.
     const double p_approach = options.bidirectional ? options.approach_probability / (1.0 + stats->goal_roots)
                                                     : options.approach_probability;
-    if (goal != nullptr && u < p_approach) {
+    // The first iteration is an approach from the start itself (often the whole answer).
+    if (goal != nullptr && (u < p_approach || (stats->iterations == 1 && options.approach_probability > 0.0))) {
       const int v = pickApproachStart();
       if (v >= 0) {
         approach(v);

@@ -96,6 +96,14 @@ void IkOptions::validate(const RobotModel& model) const {
                     "] (joint '", model.joints()[static_cast<std::size_t>(j)].name,
                     "') is not finite: ", preferred[j]);
   }
+  SAFEMANIP_CHECK(joint_weights.size() == 0 || joint_weights.size() == model.numJoints(),
+                  InvalidArgumentError, "IkOptions::joint_weights has ", joint_weights.size(),
+                  " entries, model '", model.name(), "' has ", model.numJoints(), " joints");
+  for (Eigen::Index j = 0; j < joint_weights.size(); ++j) {
+    SAFEMANIP_CHECK(std::isfinite(joint_weights[j]) && joint_weights[j] > 0.0, InvalidArgumentError,
+                    "IkOptions::joint_weights[", j, "] must be positive and finite, got ",
+                    joint_weights[j]);
+  }
   SAFEMANIP_CHECK(preferred_gain >= 0.0 && preferred_gain <= 1.0, InvalidArgumentError,
                   "IkOptions::preferred_gain must be in [0, 1], got ", preferred_gain);
 }
@@ -117,6 +125,8 @@ struct IkSolver::Impl {
         x(static_cast<std::size_t>(m.numJoints())),
         opt(nlopt::LD_SLSQP, static_cast<unsigned>(m.numJoints())) {
     has_preferred = options.preferred.size() == n && options.preferred_gain > 0.0;
+    has_weights = options.joint_weights.size() == n;
+    if (has_weights) inv_weights = options.joint_weights.cwiseInverse();
     lower = m.lowerLimits();
     upper = m.upperLimits();
     for (int j = 0; j < n; ++j) {
@@ -167,10 +177,13 @@ struct IkSolver::Impl {
       if (need_jacobian) {
         // data holds the kinematics of q: the last evaluation was of q itself.
         model.frameJacobian(data, link, options.link_T_frame, ReferenceFrame::kWorldAligned, J);
+        // Weighted: the descent runs in the coordinates u = W dq, whose Jacobian is J W^-1.
+        if (has_weights) J.array().rowwise() *= inv_weights.transpose().array();
         JJt.noalias() = J * J.transpose();
         if (has_preferred) {
           model.difference(q, options.preferred, z);
           z *= options.preferred_gain;
+          if (has_weights) z.array() *= options.joint_weights.array();
           Jz.noalias() = J * z;
         }
         need_jacobian = false;
@@ -186,6 +199,7 @@ struct IkSolver::Impl {
         dq += z;
         dq.noalias() -= J.transpose() * yz;
       }
+      if (has_weights) dq.array() *= inv_weights.array();
       const double largest = dq.cwiseAbs().maxCoeff();
       if (largest > kMaxJointStep) dq *= kMaxJointStep / largest;
       q_trial = q + dq;
@@ -342,6 +356,8 @@ struct IkSolver::Impl {
   int link;
   int n;
   bool has_preferred = false;
+  bool has_weights = false;
+  Eigen::VectorXd inv_weights;
   bool pull_active = false;
   KinematicsData data;
   Matrix6Xd J;

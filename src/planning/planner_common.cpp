@@ -39,6 +39,10 @@ void CartesianRrtOptions::validate() const {
                   "CartesianRrtOptions: approach_candidates must be >= 1, got ", approach_candidates);
   SAFEMANIP_CHECK(std::isfinite(approach_step) && approach_step > 0.0, InvalidArgumentError,
                   "CartesianRrtOptions: approach_step must be finite and > 0 m, got ", approach_step);
+  SAFEMANIP_CHECK(std::isfinite(approach_platform_weight) && approach_platform_weight > 0.0,
+                  InvalidArgumentError,
+                  "CartesianRrtOptions: approach_platform_weight must be positive and finite, got ",
+                  approach_platform_weight);
   SAFEMANIP_CHECK(approach_iterations >= 1, InvalidArgumentError,
                   "CartesianRrtOptions: approach_iterations must be >= 1, got ", approach_iterations);
   SAFEMANIP_CHECK(std::isfinite(optimization_time) && optimization_time >= 0.0, InvalidArgumentError,

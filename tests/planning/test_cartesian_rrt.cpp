@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -148,12 +149,14 @@ TEST_F(CartesianWallProblem, RrtStarImprovesWithIterationsAndBeatsRrt) {
   for (const Run& run : {Run{1, {60, 100}, true}, Run{3, {60}, false}}) {
     const std::uint64_t seed = run.seed;
     SCOPED_TRACE("seed " + std::to_string(seed));
-    // The paper's single tree, one step per sample, RRT* from the first vertex.
+    // The paper's single tree, one step per sample, every approach step a vertex, RRT* from the
+    // first vertex.
     CartesianRrtOptions rrt_options;
     rrt_options.seed = seed;
     rrt_options.greedy_extension = false;
     rrt_options.bidirectional = false;
     rrt_options.lazy_rewiring = false;
+    rrt_options.lazy_approach_checks = false;
     CartesianRrt rrt(*model, validator, rrt_options);
     PlanningResult plain;
     rrt.plan(scene.start, goal, TerminationCondition::after(3.0), plain);
@@ -273,6 +276,106 @@ TEST(CartesianRrt, EmptyWorldGoalNearTheStartIsReachedByAnApproach) {
   ASSERT_EQ(planner.plan(start, here, TerminationCondition::after(1.0), result), Status::kSuccess);
   EXPECT_EQ(result.path.size(), 1u);
   EXPECT_EQ(result.length, 0.0);
+}
+
+TEST(CartesianRrt, LazyApproachChecksCertifyTheChainInFewerSegments) {
+  // Empty world, a goal 0.13 m from the start: the first iteration is an approach from the start.
+  // Step by step, every one of the ceil(d_C / approach_step) chain configurations is certified
+  // and becomes a vertex; lazily, the whole chain is one certified segment (nothing refuses it).
+  const auto model = plannerLwr4();
+  const CollisionWorld world;
+  MotionValidator validator(*model, world, AllowedCollisionMatrix(*model));
+  const Eigen::VectorXd start = test::lwr4Config(0.3, 0.5, 0.2, -1.2, 0.1, 0.6, 0.0);
+  CartesianGoal goal;
+  goal.world_T_goal = test::tipPose(*model, start) * test::translation(0.08, -0.06, 0.08);
+  const double d_c = CartesianMetric{}.distance(test::tipPose(*model, start), goal.world_T_goal);
+  const int steps = static_cast<int>(std::ceil(d_c / 0.05));
+  ASSERT_EQ(steps, 3);
+  for (const bool lazy : {false, true}) {
+    SCOPED_TRACE(lazy ? "lazy" : "step by step");
+    CartesianRrtOptions options;
+    options.lazy_approach_checks = lazy;
+    options.max_iterations = 1;
+    CartesianRrt planner(*model, validator, options);
+    PlanningResult result;
+    ASSERT_EQ(planner.plan(start, goal, TerminationCondition::after(2.0), result), Status::kSuccess);
+    EXPECT_EQ(result.stats.approach_attempts, 1);
+    EXPECT_EQ(result.stats.approach_successes, 1);
+    EXPECT_EQ(result.stats.motion_checks, lazy ? 1 : steps);
+    EXPECT_EQ(result.path.size(), lazy ? 2u : static_cast<std::size_t>(steps + 1));
+    test::expectValidPath(*model, world, start, result);
+    double p = 0.0, a = 0.0;
+    test::endError(*model, result, goal, p, a);
+    EXPECT_LE(p, goal.position_tolerance);
+    EXPECT_LE(a, goal.orientation_tolerance);
+  }
+}
+
+TEST(CartesianRrt, MobileManipulatorReachesOverAWorkbenchWithoutDrivingUnderIt) {
+  // A workbench like the use-case hall's (top 0.8 m x 1.6 m at 0.85-0.9 m on four legs), a
+  // grasp 0.5 m beyond its near edge: the platform must stop in front of it. The goal comes from
+  // a seeded collision-free IK solve with the platform in front of the bench. Both descents
+  // (platform weight 2, the default, and 1) and both certifications solve it; every path is
+  // re-checked densely (0.001 rad) and ends on the goal.
+  const auto model = test::plannerOmnirob();
+  CollisionWorld world;
+  world.addObject("top", Shape::box(0.8, 1.6, 0.05), test::translation(-2.6, 0.0, 0.875));
+  int leg = 0;
+  for (const double x : {-2.25, -2.95}) {
+    for (const double y : {-0.75, 0.75}) {
+      world.addObject("leg_" + std::to_string(++leg), Shape::box(0.05, 0.05, 0.85), test::translation(x, y, 0.425));
+    }
+  }
+  MotionValidator validator(*model, world, AllowedCollisionMatrix(*model));
+  Eigen::VectorXd transport = model->neutralConfiguration();
+  transport.tail<7>() << 0.0, -0.5, 0.0, 1.2, 0.0, -0.8, 0.0;
+  Eigen::VectorXd seed = transport;
+  seed.head<3>() << -1.75, 0.05, M_PI;
+  IkOptions ik_options;
+  ik_options.collision_free = true;
+  ik_options.preferred = seed;
+  ik_options.max_attempts = 20;
+  ik_options.timeout = 5.0;
+  IkSolver ik(*model, ik_options);
+  const Eigen::Isometry3d target =
+      test::translation(-2.7, 0.05, 1.08) *
+      Eigen::Isometry3d(Eigen::AngleAxisd(M_PI + M_PI / 6, Eigen::Vector3d::UnitY()));
+  IkResult solved;
+  ASSERT_EQ(ik.solve(target, seed, solved, &validator), Status::kSuccess);
+  CartesianGoal goal;
+  goal.world_T_goal = test::tipPose(*model, solved.q);
+  Eigen::VectorXd start = transport;
+  start.head<3>() << 0.5, 0.4, 0.6;
+  StateCheckResult s;
+  ASSERT_EQ(validator.checkState(start, nullptr, s), Status::kSuccess);
+  ASSERT_TRUE(s.valid);
+  for (const double weight : {2.0, 1.0}) {
+    for (const bool lazy : {true, false}) {
+      SCOPED_TRACE(testing::Message() << "platform weight " << weight << (lazy ? ", lazy" : ", step by step"));
+      CartesianRrtOptions options;
+      options.optimize = true;
+      options.approach_platform_weight = weight;
+      options.lazy_approach_checks = lazy;
+      options.sample_lower = model->lowerLimits();
+      options.sample_upper = model->upperLimits();
+      options.sample_lower.head(2) << -4.0, -3.0;
+      options.sample_upper.head(2) << 4.0, 3.0;
+      CartesianRrt planner(*model, validator, options);
+      PlanningResult result;
+      ASSERT_EQ(planner.plan(start, goal, TerminationCondition::after(5.0), result), Status::kSuccess)
+          << toString(result.status);
+      test::expectValidPath(*model, world, start, result);
+      double p = 0.0, a = 0.0;
+      test::endError(*model, result, goal, p, a);
+      EXPECT_LE(p, goal.position_tolerance);
+      EXPECT_LE(a, goal.orientation_tolerance);
+      // In front of the bench: the platform centre stays out of the top's footprint.
+      EXPECT_GT(result.path.waypoints.back()[0], -2.2);
+      std::printf("workbench, weight %.0f, %s: %.4f s, %ld motion checks, %d approaches\n", weight,
+                  lazy ? "lazy" : "step by step", result.stats.time_to_first_solution,
+                  result.stats.motion_checks, result.stats.approach_attempts);
+    }
+  }
 }
 
 TEST(CartesianRrt, UnreachableGoalsEndWithinTheDeadline) {

@@ -478,6 +478,41 @@ void expectInvalid(const IkOptions& options, std::initializer_list<const char*> 
   }
 }
 
+TEST(IkSolver, JointWeightsKeepAHeavyPlatformStill) {
+  // The OmniRob's arm alone can reach a target 0.1 rad per arm joint away from q0; the
+  // unweighted descent moves the platform too (its columns are as cheap as the arm's), the
+  // weighted one (platform weight 100: 1e4 times the cost per unit of motion) hardly at all, and
+  // both end on the target (checked from the matrices).
+  const auto model = omnirob();
+  VectorXd q0 = model->neutralConfiguration();
+  q0.tail<7>() << 0.2, 0.6, 0.1, -1.2, 0.2, 0.7, 0.1;
+  VectorXd q_arm = q0;
+  q_arm.tail<7>().array() += 0.1;
+  const Isometry3d target = fk(*model, q_arm, model->tipLink());
+  IkResult r;
+  IkSolver plain(*model);
+  VectorXd q = q0;
+  ASSERT_EQ(plain.descend(target, q, 200, r), Status::kSuccess);
+  expectOnTarget(fk(*model, q, model->tipLink()), target);
+  const double base_plain = (q.head<3>() - q0.head<3>()).norm();
+  IkOptions o;
+  o.joint_weights = VectorXd::Ones(10);
+  o.joint_weights.head<3>().setConstant(100.0);
+  IkSolver weighted(*model, o);
+  VectorXd qw = q0;
+  ASSERT_EQ(weighted.descend(target, qw, 200, r), Status::kSuccess);
+  expectOnTarget(fk(*model, qw, model->tipLink()), target);
+  const double base_weighted = (qw.head<3>() - q0.head<3>()).norm();
+  EXPECT_GT(base_plain, 0.01);
+  EXPECT_LT(base_weighted, 1e-2 * base_plain);
+  // Weights of 1 are the unweighted descent exactly.
+  o.joint_weights.setOnes();
+  IkSolver ones(*model, o);
+  VectorXd q1 = q0;
+  ASSERT_EQ(ones.descend(target, q1, 200, r), Status::kSuccess);
+  EXPECT_EQ(q1, q);
+}
+
 TEST(IkOptions, InvalidOptionsAreNamedWithTheirValue) {
   IkOptions o;
   EXPECT_NO_THROW(o.validate(*lwr4()));
@@ -507,6 +542,12 @@ TEST(IkOptions, InvalidOptionsAreNamedWithTheirValue) {
   o.preferred[3] = std::nan("");
   expectInvalid(o, {"preferred[3]", "lwr_joint_4"});
   o = {};
+  o.joint_weights = VectorXd::Ones(5);
+  expectInvalid(o, {"joint_weights", "5", "7"});
+  o.joint_weights = VectorXd::Ones(7);
+  o.joint_weights[2] = -1.0;
+  expectInvalid(o, {"joint_weights[2]", "-1"});
+  o = {};
   o.preferred_gain = 1.5;
   expectInvalid(o, {"preferred_gain", "1.5"});
   o = {};
@@ -524,6 +565,8 @@ TEST(IkSolver, DampedLeastSquaresSolvesDoNotAllocate) {
   const auto model = omnirob();
   IkOptions options;
   options.preferred = model->neutralConfiguration();
+  options.joint_weights = VectorXd::Constant(10, 1.0);
+  options.joint_weights.head<3>().setConstant(2.0);  // weighted steps allocate nothing either
   options.timeout = 0.2;
   IkSolver ik(*model, options);
   IkResult r;

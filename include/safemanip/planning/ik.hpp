@@ -67,6 +67,13 @@ struct IkOptions {
   /// space) and the solution closer to it in RobotModel::distance is returned; failed attempts
   /// restart around it first.
   Eigen::VectorXd preferred;
+  /// Weighted damped least squares: when not empty (one positive weight per joint, model joint
+  /// order), every damped least squares step minimises sum_j (w_j dq_j)^2 + lambda^2-damped
+  /// error instead of |dq|^2, so that a joint of weight w moves about 1/w^2 as much as it would
+  /// otherwise (the null-space pull toward `preferred` is weighted alike). The mobile planners'
+  /// approach descent uses it to let the arm reach before the platform drives. Empty: unweighted.
+  /// (SLSQP's objective is not weighted; its polishing steps are.)
+  Eigen::VectorXd joint_weights;
   /// Gain of the null-space pull toward `preferred` per iteration, in [0, 1]: the fraction of
   /// the configuration difference that one step moves in the null space.
   double preferred_gain = 0.1;

@@ -135,6 +135,19 @@ struct CartesianRrtOptions : PlannerOptions {
   double approach_step = 0.05;
   /// Descent iterations per approach step.
   int approach_iterations = 20;
+  /// Weight of the planar base's joints (x, y, yaw) in the approach descent's weighted damped
+  /// least squares (IkOptions::joint_weights; 1 for every other joint): above 1 the arm reaches
+  /// before the platform drives (a platform joint moves about 1/w^2 as much as unweighted), so
+  /// that an approach to a goal over a table does not drive the platform under it. No effect on
+  /// a model without a planar base.
+  double approach_platform_weight = 2.0;
+  /// Lazy certification of an approach chain: the descent first computes the whole chain (one
+  /// configuration per approach_step along the Cartesian line), then certifies it in as few
+  /// straight configuration-space segments as checkMotion accepts (the whole chain first,
+  /// bisected where refused), and only the joined configurations become vertices. false: every
+  /// step is certified and becomes a vertex (the paper's chain). Either way every joined
+  /// segment is certified; a refused one ends the chain at its last certified configuration.
+  bool lazy_approach_checks = true;
   /// After the first exact solution keep improving (RRT*) for this long [s]; the termination
   /// condition still ends the search first. 0 returns at the first solution.
   double optimization_time = 0.0;
@@ -181,11 +194,14 @@ struct CartesianRrtOptions : PlannerOptions {
 /// from the previous one under the joint limits and certified by checkMotion. A successful
 /// approach adds the chain to the tree and ends within the goal tolerance; a colliding one adds
 /// its last valid configuration. Works for any RobotModel, a planar base included.
-/// The defaults add three options to the paper's method (each can be turned off):
-/// greedy_extension, bidirectional (a second tree rooted at goal configurations that failed
-/// approaches reach) and lazy_rewiring (RRT* work after the first solution). On the
-/// MotionBenchMaker Panda problems (eval_planning) they raised success within 1 s from 23/35 to
-/// 34/35 and cut the median time to the first solution from 0.22 s to 0.05-0.08 s.
+/// The first iteration is an approach from the start itself. The defaults add five options to
+/// the paper's method (each can be turned off): greedy_extension, bidirectional (a second tree
+/// rooted at goal configurations that failed approaches reach), lazy_rewiring (RRT* work after
+/// the first solution), lazy_approach_checks (an approach chain certified in as few straight
+/// segments as the certified check accepts) and approach_platform_weight (a mobile base's
+/// approach descent lets the arm reach before the platform drives). On the MotionBenchMaker
+/// Panda problems (eval_planning) the first three raised success within 1 s from 23/35 to 34/35
+/// and cut the median time to the first solution from 0.22 s to 0.05-0.08 s.
 class CartesianRrt {
  public:
   /// Model and validator must outlive the planner.
