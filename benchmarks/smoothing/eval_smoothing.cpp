@@ -624,6 +624,23 @@ int main(int argc, char** argv) {
     std::printf("simplifyMax reached the straight start-goal segment (within 1 %%) on %d of %d "
                 "paths: there no smoother can be shorter\n",
                 simplify_max_straight, planned);
+    // The length target's oracle: the straight start-goal segment (usually colliding) against
+    // simplifyMax, the shortest any smoother could be; and ours on the paths that leave room.
+    const Row& straight = rows["bound: straight start-goal"];
+    if (!straight.length.empty()) {
+      std::vector<double> oracle, ours_room;
+      for (std::size_t i = 0; i < straight.length.size() && i < omax.length.size() &&
+                              i < ours.length.size(); ++i) {
+        oracle.push_back(straight.length[i] / omax.length[i]);
+        if (straight.length[i] < 0.99 * omax.length[i]) {
+          ours_room.push_back(ours.length[i] / omax.length[i]);
+        }
+      }
+      std::printf("length oracle: straight start-goal / simplifyMax median %.3f (no smoother is "
+                  "shorter); ours / simplifyMax %.3f on the %zu paths where simplifyMax is over "
+                  "1 %% longer than the straight segment\n",
+                  median(oracle), median(ours_room), ours_room.size());
+    }
   }
   json << "\n  ],\n  \"interleaving\": [\n" << json_gains.str() << "\n  ]\n}\n";
   if (!json_file.empty()) std::ofstream(json_file) << json.str();

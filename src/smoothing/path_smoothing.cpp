@@ -20,32 +20,37 @@ double secondsSince(Clock::time_point start) {
 class SegmentChecker {
  public:
   SegmentChecker(const SmoothingContext& context, SmoothingReport& report)
-      : context_(context), report_(report) {}
+      : context_(context),
+        report_(report),
+        cache_(context.cache != nullptr ? *context.cache : own_) {
+    if (context.cache == nullptr) own_.capacity = kOwnCacheSize;
+  }
 
   bool valid(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-    // A step's later passes ask about the same segments again (a refused removal whose
-    // neighbours did not change): answered from the cache of this step's checks.
-    for (const Entry& e : cache_) {
-      if (e.a == a && e.b == b) return e.valid;
+    // Later passes and steps ask about the same segments again (a refused removal whose
+    // neighbours did not change): answered from the cache.
+    for (const SegmentCheckCache::Entry& e : cache_.entries) {
+      if ((e.a == a && e.b == b) || (e.a == b && e.b == a)) {
+        ++cache_.hits;
+        return e.valid;
+      }
     }
     ++report_.motion_checks;
     MotionCheckResult r;
     const Status s = context_.validator.checkMotion(a, b, context_.attached, r);
     const bool ok = s == Status::kSuccess && r.valid;
-    if (cache_.size() >= kCacheSize) cache_.erase(cache_.begin());
-    cache_.push_back(Entry{a, b, ok});
+    if (cache_.capacity == 0) return ok;
+    if (cache_.entries.size() >= cache_.capacity) cache_.entries.erase(cache_.entries.begin());
+    cache_.entries.push_back(SegmentCheckCache::Entry{a, b, ok});
     return ok;
   }
 
  private:
-  struct Entry {
-    Eigen::VectorXd a, b;
-    bool valid;
-  };
-  static constexpr std::size_t kCacheSize = 256;
+  static constexpr std::size_t kOwnCacheSize = 256;
   const SmoothingContext& context_;
   SmoothingReport& report_;
-  std::vector<Entry> cache_;
+  SegmentCheckCache own_;
+  SegmentCheckCache& cache_;
 };
 
 // Starts a step: verifies the input (if asked) and fills the report's length.
@@ -577,8 +582,13 @@ SmoothingReport smoothPath(const SmoothingContext& context, Path& path,
   }
   report.length_before = pathLength(context.model, path);
   report.length_after = report.length_before;
+  // One cache of check answers for all steps of this run (later steps ask about segments
+  // earlier ones already checked, e.g. vertex pairs the interval search tried).
+  SegmentCheckCache run_cache;
+  const SmoothingContext ctx{context.model, context.validator, context.attached,
+                             context.cache != nullptr ? context.cache : &run_cache};
   const Status verified =
-      options.verify_input ? verifyPath(context, path, &report) : Status::kSuccess;
+      options.verify_input ? verifyPath(ctx, path, &report) : Status::kSuccess;
   if (verified != Status::kSuccess) {
     report.status = verified;
     report.seconds = secondsSince(start);
@@ -606,9 +616,9 @@ SmoothingReport smoothPath(const SmoothingContext& context, Path& path,
   if (options.interval_removal) {
     IntervalRemovalOptions o;
     o.verify_input = false;
-    run([&] { return removeIntervals(context, path, o, tc); });
+    run([&] { return removeIntervals(ctx, path, o, tc); });
   }
-  if (options.vertex_removal) run([&] { return removeVertices(context, path, removal, tc); });
+  if (options.vertex_removal) run([&] { return removeVertices(ctx, path, removal, tc); });
   for (int round = 0; round < options.rounds; ++round) {
     const std::size_t size_before = path.size();
     const double length_before = pathLength(context.model, path);
@@ -616,25 +626,25 @@ SmoothingReport smoothPath(const SmoothingContext& context, Path& path,
       RandomShortcutOptions o = options.shortcuts;
       o.verify_input = false;
       o.seed = options.seed * 1000003ULL + static_cast<std::uint64_t>(round);
-      run([&] { return randomShortcuts(context, path, o, tc); });
+      run([&] { return randomShortcuts(ctx, path, o, tc); });
     }
     if (options.partial.max_attempts > 0) {
       PartialShortcutOptions o = options.partial;
       o.verify_input = false;
       o.seed = options.seed * 1000033ULL + static_cast<std::uint64_t>(round);
-      run([&] { return partialShortcuts(context, path, o, tc); });
+      run([&] { return partialShortcuts(ctx, path, o, tc); });
     }
-    if (options.vertex_removal) run([&] { return removeVertices(context, path, removal, tc); });
+    if (options.vertex_removal) run([&] { return removeVertices(ctx, path, removal, tc); });
     if (options.centre_connections) {
       CentreConnectionOptions o = options.centres;
       o.verify_input = false;
-      run([&] { return connectSegmentCentres(context, path, o, tc); });
-      if (options.vertex_removal) run([&] { return removeVertices(context, path, removal, tc); });
+      run([&] { return connectSegmentCentres(ctx, path, o, tc); });
+      if (options.vertex_removal) run([&] { return removeVertices(ctx, path, removal, tc); });
     }
     if (options.joint_flattening) {
       JointFlatteningOptions o = options.flattening;
       o.verify_input = false;
-      run([&] { return flattenJointExtrema(context, path, o, tc); });
+      run([&] { return flattenJointExtrema(ctx, path, o, tc); });
     }
     // A round that changed nothing leaves nothing new for the next one but other seeds.
     const double length_after = pathLength(context.model, path);

@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <vector>
 
 #include "safemanip/collision/motion_validator.hpp"
 #include "safemanip/core/robot_model.hpp"
@@ -29,6 +30,20 @@
 
 namespace safemanip {
 
+/// Remembered answers of certified segment checks, so that a segment asked about again (by a
+/// later pass or a later step) is not checked twice. A segment and its reverse share an entry.
+/// Valid for one validator, collision world and attached set only: smoothPath makes one per run
+/// unless its context brings one.
+struct SegmentCheckCache {
+  struct Entry {
+    Eigen::VectorXd a, b;
+    bool valid = false;
+  };
+  std::vector<Entry> entries;
+  std::size_t capacity = 1024;  ///< The oldest entry is dropped beyond this.
+  int hits = 0;                 ///< Answers given from the cache.
+};
+
 /// What a smoothing step works with: the robot model, the certified motion checker (its
 /// options set the required clearance) and the attached objects (nullptr: the world's).
 /// The validator must be for `model`; it is not thread-safe, so neither is a step.
@@ -36,6 +51,8 @@ struct SmoothingContext {
   const RobotModel& model;
   MotionValidator& validator;
   const AttachedObjects* attached = nullptr;
+  /// Shared answers of earlier checks (nullptr: each step remembers only its own).
+  SegmentCheckCache* cache = nullptr;
 };
 
 /// What a step changed.
