@@ -567,6 +567,8 @@ SmoothingPipelineOptions SmoothingPipelineOptions::thorough() {
   o.partial = PartialShortcutOptions{};
   o.partial.max_attempts = 30;
   o.partial.max_consecutive_failures = 10;
+  o.centre_connections = true;
+  o.min_round_gain = 0.0;
   return o;
 }
 

@@ -389,7 +389,9 @@ TEST(Smoothing, PresetsAndTheRoundGainBoundTheChecks) {
   EXPECT_EQ(fast.partial.max_attempts, 0);
   EXPECT_EQ(thorough.partial.max_attempts, 30);
   EXPECT_EQ(thorough.partial.max_consecutive_failures, 10);
-  EXPECT_EQ(SmoothingPipelineOptions{}.partial.max_attempts, 10);
+  EXPECT_TRUE(thorough.centre_connections);
+  EXPECT_EQ(SmoothingPipelineOptions{}.partial.max_attempts, 5);
+  EXPECT_FALSE(SmoothingPipelineOptions{}.centre_connections);
   ArmScene scene(true);
   Rng rng(11);
   const Path raw = randomValidPath(scene, rng, 10);
@@ -412,6 +414,32 @@ TEST(Smoothing, PresetsAndTheRoundGainBoundTheChecks) {
   EXPECT_EQ(r1.motion_checks, r2.motion_checks);
   ASSERT_EQ(p1.size(), p2.size());
   for (std::size_t k = 0; k < p1.size(); ++k) EXPECT_EQ(p1.waypoints[k], p2.waypoints[k]);
+}
+
+TEST(Smoothing, ASharedCacheAnswersRepeatedChecks) {
+  // The same step twice with one cache: the second run asks only what the first asked (its
+  // input is the first one's output: every segment was certified, every remaining vertex's
+  // removal refused in the first run's last pass), so it checks nothing, and the results equal
+  // those of a run without the cache.
+  ArmScene scene(true);
+  Rng rng(11);
+  const Path raw = randomValidPath(scene, rng, 10);
+  SegmentCheckCache cache;
+  const SmoothingContext cached{scene.context->model, scene.context->validator, nullptr, &cache};
+  Path a = raw, b = raw;
+  const SmoothingReport first = removeVertices(cached, a);
+  const SmoothingReport plain = removeVertices(*scene.context, b);
+  ASSERT_EQ(first.status, Status::kSuccess);
+  EXPECT_EQ(first.motion_checks, plain.motion_checks);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a.waypoints[k], b.waypoints[k]);
+  EXPECT_GT(first.motion_checks, 0);
+  const int hits_before = cache.hits;
+  Path again = a;
+  const SmoothingReport second = removeVertices(cached, again);
+  EXPECT_EQ(second.motion_checks, 0);
+  EXPECT_GT(cache.hits, hits_before);
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_EQ(again.waypoints[k], a.waypoints[k]);
 }
 
 TEST(Smoothing, PipelineStopsAtTheStopFlag) {

@@ -221,40 +221,45 @@ struct SmoothingPipelineOptions {
   bool interval_removal = true;
   bool vertex_removal = true;
   RandomShortcutOptions shortcuts;  ///< max_attempts 0 skips the random shortcuts.
-  /// max_attempts 0 skips the partial shortcuts. The pipeline tries 10, stopping after 5
-  /// failures in a row (the step alone defaults to 30 / 10, as the thorough preset).
+  /// max_attempts 0 skips the partial shortcuts. The pipeline tries 5 per round, stopping
+  /// after 3 failures in a row (the step alone defaults to 30 / 10, as the thorough preset).
   PartialShortcutOptions partial = [] {
     PartialShortcutOptions o;
-    o.max_attempts = 10;
-    o.max_consecutive_failures = 5;
+    o.max_attempts = 5;
+    o.max_consecutive_failures = 3;
     return o;
   }();
   JointFlatteningOptions flattening;
   bool joint_flattening = true;
   CentreConnectionOptions centres;
-  bool centre_connections = true;
+  /// Off by default: the connections rarely shorten a path the shortcuts already shortened,
+  /// and each added vertex costs certified checks (on the LWR4 a quarter of the pipeline's
+  /// time); the blended timing (timeBlended) rounds the corners instead. On in thorough().
+  bool centre_connections = false;
   /// Rounds of shortcuts and removal after flattening and centre connections (which create
   /// new shortcut opportunities).
-  int rounds = 2;
+  int rounds = 3;
   /// The rounds end when one shortens the path by less than this fraction of its length
   /// (0: only when a round changes nothing).
-  double min_round_gain = 0.0;
+  double min_round_gain = 0.01;
 
   /// The defaults were chosen on eval_smoothing against OMPL's simplifyMax with the same
-  /// certified check (medians per path, LWR4 table-and-shelf): length 0.93x at 0.75x its time
-  /// on 10 paths, 0.96x at 0.79x on 30 (about 106 checks against its 221).
-  /// Fewer checks, longer paths: one round, no partial shortcuts (30 LWR4 paths: length 0.98x
-  /// at 0.56x simplifyMax's time, 63 checks).
+  /// certified check (medians per path; docs/benchmarks.md has the figures): short rounds of
+  /// few partial shortcuts, repeated while a round still gains 1 %, are the cheapest way
+  /// below 0.95x simplifyMax's length on the LWR4 table-and-shelf scene.
+  /// Fewer checks, longer paths: one round, no partial shortcuts.
   static SmoothingPipelineOptions fast();
-  /// More partial shortcuts (30 attempts, stop after 10 failures in a row; 30 LWR4 paths:
-  /// length 0.90x at 1.3x simplifyMax's time, 386 checks).
+  /// More partial shortcuts (30 attempts per round, stop after 10 failures in a row), centre
+  /// connections, rounds until one changes nothing: shorter, at about twice the time.
   static SmoothingPipelineOptions thorough();
 };
 
 /// The default pipeline: verify the input once; interval search; single-vertex removal; then
 /// `rounds` times: random shortcuts (seeded from `seed` and the round), partial (one-joint)
-/// shortcuts, vertex removal, centre connections, vertex removal, joint flattening (the rounds end early when one changes
-/// nothing). Deterministic for a given seed as long as the time budget does not end it.
+/// shortcuts, vertex removal, centre connections (if on), vertex removal, joint flattening (the
+/// rounds end early when one gains less than min_round_gain). All steps share one cache of
+/// check answers (SmoothingContext::cache, or one made for the run). Deterministic for a given
+/// seed as long as the time budget does not end it.
 SmoothingReport smoothPath(const SmoothingContext& context, Path& path,
                            const SmoothingPipelineOptions& options = {},
                            const TerminationCondition& termination = TerminationCondition());
