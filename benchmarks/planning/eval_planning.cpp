@@ -90,7 +90,8 @@
 // planners run RRT* and improve for T s after their first solution, for path lengths at equal
 // time; their time columns then include T), --rrt-option key=value (repeatable: one of
 // CartesianRrtOptions' range, approach_probability, approach_step, approach_candidates,
-// approach_platform_weight, lazy_approach_checks, bidirectional, greedy_extension,
+// approach_platform_weight, approach_platform_yaw_weight, approach_keeps_posture,
+// lazy_approach_checks, bidirectional, greedy_extension,
 // lazy_rewiring for ours-rrt*; booleans as 0 / 1), --verbose also prints every run of our
 // planners with its statistics (iterations, vertices, checks, approach attempts and how they
 // ended, goal roots).
@@ -539,6 +540,8 @@ void setRrtOption(CartesianRrtOptions& o, const std::string& key, double value) 
   else if (key == "approach_step") o.approach_step = value;
   else if (key == "approach_candidates") o.approach_candidates = static_cast<int>(value);
   else if (key == "approach_platform_weight") o.approach_platform_weight = value;
+  else if (key == "approach_platform_yaw_weight") o.approach_platform_yaw_weight = value;
+  else if (key == "approach_keeps_posture") o.approach_keeps_posture = value != 0.0;
   else if (key == "lazy_approach_checks") o.lazy_approach_checks = value != 0.0;
   else if (key == "bidirectional") o.bidirectional = value != 0.0;
   else if (key == "greedy_extension") o.greedy_extension = value != 0.0;
@@ -563,12 +566,13 @@ Run runPlanner(const std::string& planner, const ProblemSet& set, const Problem&
       o.optimization_time = opt.optimization_time;
       for (const auto& [key, value] : opt.rrt_options) setRrtOption(o, key, value);
       CartesianRrt rrt(m, validator, o);
-      char buf[200];
+      char buf[320];
       std::snprintf(buf, sizeof buf,
                     "range %.3g, approach probability %.3g, approach step %.3g m, platform "
-                    "weight %.3g, lazy approach checks %d, bidirectional %d, rewire factor %.3g, "
-                    "optimization time %.3g s",
+                    "weight %.3g, yaw %.3g, keeps posture %d, lazy approach checks %d, "
+                    "bidirectional %d, rewire factor %.3g, optimization time %.3g s",
                     o.range, o.approach_probability, o.approach_step, o.approach_platform_weight,
+                    o.approach_platform_yaw_weight, o.approach_keeps_posture ? 1 : 0,
                     o.lazy_approach_checks ? 1 : 0, o.bidirectional ? 1 : 0, o.rewire_factor,
                     o.optimization_time);
       run.settings = buf;

@@ -322,6 +322,10 @@ void CartesianRrt::Impl::approach(int v) {
   // the k-th waypoint of the straight Cartesian line; no collision checks yet.
   chain_.clear();
   chain_.emplace_back(tree.config(v));
+  if (options.approach_keeps_posture) {
+    coarse->setPreferred(chain_[0]);
+    fine->setPreferred(chain_[0]);
+  }
   IkResult ik;
   const int fine_iterations = std::max(options.approach_iterations, fine->options().max_iterations);
   Eigen::Isometry3d reached = Eigen::Isometry3d::Identity();
@@ -439,12 +443,15 @@ Status CartesianRrt::Impl::run(const Eigen::VectorXd& start, const CartesianGoal
     if (s != Status::kSuccess) return finish(s);
     IkOptions fine_options = detail::ikOptionsForGoal(options.ik, model, *goal);
     fine_options.collision_free = false;
-    if (options.approach_platform_weight != 1.0) {
+    if (options.approach_platform_weight != 1.0 || options.approach_platform_yaw_weight != 1.0) {
       Eigen::VectorXd w = Eigen::VectorXd::Ones(n);
       bool any = false;
       for (int j = 0; j < n; ++j) {
         if (model.joints()[static_cast<std::size_t>(j)].planar_base) {
           w[j] = options.approach_platform_weight;
+          if (model.joints()[static_cast<std::size_t>(j)].type != JointType::kPrismatic) {
+            w[j] = options.approach_platform_yaw_weight;
+          }
           any = true;
         }
       }

@@ -398,6 +398,19 @@ Status IkSolver::framePose(const Eigen::Ref<const Eigen::VectorXd>& q,
   return Status::kSuccess;
 }
 
+Status IkSolver::setPreferred(const Eigen::Ref<const Eigen::VectorXd>& preferred) noexcept {
+  Impl& s = *impl_;
+  if (preferred.size() == 0) {
+    s.has_preferred = false;
+    s.options.preferred.resize(0);
+    return Status::kSuccess;
+  }
+  if (preferred.size() != s.n || !preferred.allFinite()) return Status::kInvalidInput;
+  s.options.preferred = preferred;
+  s.has_preferred = s.options.preferred_gain > 0.0;
+  return Status::kSuccess;
+}
+
 Status IkSolver::descend(const Eigen::Isometry3d& world_T_target, Eigen::Ref<Eigen::VectorXd> q,
                          int max_iterations, IkResult& result) noexcept {
   const Clock::time_point t0 = Clock::now();

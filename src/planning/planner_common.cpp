@@ -43,6 +43,10 @@ void CartesianRrtOptions::validate() const {
                   InvalidArgumentError,
                   "CartesianRrtOptions: approach_platform_weight must be positive and finite, got ",
                   approach_platform_weight);
+  SAFEMANIP_CHECK(std::isfinite(approach_platform_yaw_weight) && approach_platform_yaw_weight > 0.0,
+                  InvalidArgumentError,
+                  "CartesianRrtOptions: approach_platform_yaw_weight must be positive and finite, got ",
+                  approach_platform_yaw_weight);
   SAFEMANIP_CHECK(approach_iterations >= 1, InvalidArgumentError,
                   "CartesianRrtOptions: approach_iterations must be >= 1, got ", approach_iterations);
   SAFEMANIP_CHECK(std::isfinite(optimization_time) && optimization_time >= 0.0, InvalidArgumentError,

@@ -314,9 +314,10 @@ TEST(CartesianRrt, LazyApproachChecksCertifyTheChainInFewerSegments) {
 TEST(CartesianRrt, MobileManipulatorReachesOverAWorkbenchWithoutDrivingUnderIt) {
   // A workbench like the use-case hall's (top 0.8 m x 1.6 m at 0.85-0.9 m on four legs), a
   // grasp 0.5 m beyond its near edge: the platform must stop in front of it. The goal comes from
-  // a seeded collision-free IK solve with the platform in front of the bench. Both descents
-  // (platform weight 2, the default, and 1) and both certifications solve it; every path is
-  // re-checked densely (0.001 rad) and ends on the goal.
+  // a seeded collision-free IK solve with the platform in front of the bench. The default
+  // approach descent (platform x, y weight 2, yaw 0.25, posture kept) and the unweighted one,
+  // each with both certifications, solve it; every path is re-checked densely (0.001 rad) and
+  // ends on the goal. With the defaults the approach from the start is the whole answer.
   const auto model = test::plannerOmnirob();
   CollisionWorld world;
   world.addObject("top", Shape::box(0.8, 1.6, 0.05), test::translation(-2.6, 0.0, 0.875));
@@ -349,12 +350,16 @@ TEST(CartesianRrt, MobileManipulatorReachesOverAWorkbenchWithoutDrivingUnderIt) 
   StateCheckResult s;
   ASSERT_EQ(validator.checkState(start, nullptr, s), Status::kSuccess);
   ASSERT_TRUE(s.valid);
-  for (const double weight : {2.0, 1.0}) {
+  for (const bool weighted : {true, false}) {
     for (const bool lazy : {true, false}) {
-      SCOPED_TRACE(testing::Message() << "platform weight " << weight << (lazy ? ", lazy" : ", step by step"));
+      SCOPED_TRACE(testing::Message() << (weighted ? "defaults" : "unweighted") << (lazy ? ", lazy" : ", step by step"));
       CartesianRrtOptions options;
       options.optimize = true;
-      options.approach_platform_weight = weight;
+      if (!weighted) {
+        options.approach_platform_weight = 1.0;
+        options.approach_platform_yaw_weight = 1.0;
+        options.approach_keeps_posture = false;
+      }
       options.lazy_approach_checks = lazy;
       options.sample_lower = model->lowerLimits();
       options.sample_upper = model->upperLimits();
@@ -371,7 +376,11 @@ TEST(CartesianRrt, MobileManipulatorReachesOverAWorkbenchWithoutDrivingUnderIt) 
       EXPECT_LE(a, goal.orientation_tolerance);
       // In front of the bench: the platform centre stays out of the top's footprint.
       EXPECT_GT(result.path.waypoints.back()[0], -2.2);
-      std::printf("workbench, weight %.0f, %s: %.4f s, %ld motion checks, %d approaches\n", weight,
+      if (weighted) {
+        EXPECT_EQ(result.stats.approach_attempts, 1);
+        EXPECT_EQ(result.stats.iterations, 1);
+      }
+      std::printf("workbench, %s, %s: %.4f s, %ld motion checks, %d approaches\n", weighted ? "defaults" : "unweighted",
                   lazy ? "lazy" : "step by step", result.stats.time_to_first_solution,
                   result.stats.motion_checks, result.stats.approach_attempts);
     }

@@ -513,6 +513,41 @@ TEST(IkSolver, JointWeightsKeepAHeavyPlatformStill) {
   EXPECT_EQ(q1, q);
 }
 
+TEST(IkSolver, SetPreferredActsAsTheOption) {
+  // A solver whose preferred configuration is set afterwards descends exactly as one built with
+  // it; an empty vector turns the pull off again (as a solver built without it); bad sizes and
+  // NaN are refused and change nothing.
+  const auto model = omnirob();
+  VectorXd q0 = model->neutralConfiguration();
+  q0.tail<7>() << 0.2, 0.6, 0.1, -1.2, 0.2, 0.7, 0.1;
+  VectorXd preferred = q0;
+  preferred.tail<7>().array() -= 0.3;
+  VectorXd q_target = q0;
+  q_target.array() += 0.08;
+  const Isometry3d target = fk(*model, q_target, model->tipLink());
+  IkOptions with;
+  with.preferred = preferred;
+  IkSolver built(*model, with), plain(*model), set(*model);
+  IkResult r;
+  ASSERT_EQ(set.setPreferred(preferred), Status::kSuccess);
+  VectorXd a = q0, b = q0, c = q0, d = q0;
+  built.descend(target, a, 100, r);
+  set.descend(target, b, 100, r);
+  EXPECT_EQ(a, b);
+  plain.descend(target, c, 100, r);
+  EXPECT_NE(a, c);
+  EXPECT_EQ(set.setPreferred(VectorXd::Zero(3)), Status::kInvalidInput);
+  VectorXd bad = preferred;
+  bad[4] = std::nan("");
+  EXPECT_EQ(set.setPreferred(bad), Status::kInvalidInput);
+  VectorXd e = q0;
+  set.descend(target, e, 100, r);
+  EXPECT_EQ(e, a);  // still the valid preferred
+  ASSERT_EQ(set.setPreferred(VectorXd()), Status::kSuccess);
+  set.descend(target, d, 100, r);
+  EXPECT_EQ(d, c);
+}
+
 TEST(IkOptions, InvalidOptionsAreNamedWithTheirValue) {
   IkOptions o;
   EXPECT_NO_THROW(o.validate(*lwr4()));

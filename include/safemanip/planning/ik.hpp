@@ -141,6 +141,12 @@ class IkSolver {
   Status descend(const Eigen::Isometry3d& world_T_target, Eigen::Ref<Eigen::VectorXd> q,
                  int max_iterations, IkResult& result) noexcept;
 
+  /// Replaces options().preferred (redundancy resolution target) without reconstructing the
+  /// solver, e.g. per approach attempt; an empty vector (size 0) turns the pull off. Does not
+  /// allocate once the preferred configuration has been set to the model's size before.
+  /// @return kInvalidInput (nothing changed) for a wrong size or non-finite entries.
+  Status setPreferred(const Eigen::Ref<const Eigen::VectorXd>& preferred) noexcept;
+
   /// Pose of the solver's frame at q (forward kinematics), for callers that need f(q).
   /// @return kInvalidInput for a wrong-size or non-finite q (world_T_frame unchanged).
   Status framePose(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Isometry3d& world_T_frame) noexcept;

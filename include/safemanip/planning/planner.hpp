@@ -135,12 +135,18 @@ struct CartesianRrtOptions : PlannerOptions {
   double approach_step = 0.05;
   /// Descent iterations per approach step.
   int approach_iterations = 20;
-  /// Weight of the planar base's joints (x, y, yaw) in the approach descent's weighted damped
-  /// least squares (IkOptions::joint_weights; 1 for every other joint): above 1 the arm reaches
-  /// before the platform drives (a platform joint moves about 1/w^2 as much as unweighted), so
-  /// that an approach to a goal over a table does not drive the platform under it. No effect on
-  /// a model without a planar base.
+  /// Weight of the planar base's x and y joints in the approach descent's weighted damped least
+  /// squares (IkOptions::joint_weights; 1 for every joint that is not the platform's): above 1
+  /// the arm reaches before the platform drives, so that an approach to a goal over a table does
+  /// not drive the platform under it. No effect on a model without a planar base.
   double approach_platform_weight = 2.0;
+  /// Weight of the planar base's yaw joint in the approach descent: below 1 the platform turns
+  /// toward the goal rather than driving sideways under a table (its sensor masts first).
+  double approach_platform_yaw_weight = 0.25;
+  /// The approach descent's null-space pull (IkOptions::preferred, preferred_gain) toward the
+  /// approach's start vertex: the redundant joints keep the posture they start with (the wrist
+  /// bends no more than it must). false: no pull (the options in `ik`, if any, apply).
+  bool approach_keeps_posture = true;
   /// Lazy certification of an approach chain: the descent first computes the whole chain (one
   /// configuration per approach_step along the Cartesian line), then certifies it in as few
   /// straight configuration-space segments as checkMotion accepts (the whole chain first,
