@@ -24,10 +24,12 @@
 //                          TrackerOptions().baseline()), repeatable; NAME is one of
 //                          motion_model (cv or imm), acceleration_noise, k_sigma,
 //                          min_body_radius, body_radius_margin, moving_significance,
+//                          moving_exit_significance,
 //                          min_moving_speed, moving_mode_probability, imm.standing_sojourn,
 //                          imm.walking_sojourn, imm.walking_acceleration_noise,
 //                          imm.standing_velocity_sigma, imm.standing_position_noise,
-//                          initial_standing_probability
+//                          initial_standing_probability; use_features, pair_wide_components
+//                          (0 or 1)
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -64,6 +66,11 @@ void setOption(TrackerOptions& o, const std::string& assignment) {
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos) usage(("--set needs NAME=VALUE, got '" + assignment + "'").c_str());
   const std::string name = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  if (name == "use_features" || name == "pair_wide_components") {
+    if (text != "0" && text != "1") usage(("--set " + name + " needs 0 or 1").c_str());
+    (name == "use_features" ? o.use_features : o.pair_wide_components) = text == "1";
+    return;
+  }
   if (name == "motion_model") {
     if (text == "cv") {
       o.motion_model = MotionModel::kConstantVelocity;
@@ -85,6 +92,7 @@ void setOption(TrackerOptions& o, const std::string& assignment) {
       {"min_body_radius", &o.min_body_radius},
       {"body_radius_margin", &o.body_radius_margin},
       {"moving_significance", &o.moving_significance},
+      {"moving_exit_significance", &o.moving_exit_significance},
       {"min_moving_speed", &o.min_moving_speed},
       {"moving_mode_probability", &o.moving_mode_probability},
       {"initial_standing_probability", &o.initial_standing_probability},

@@ -235,6 +235,16 @@ double TrackerScore::velocityRmse() const noexcept {
   return velocity_samples > 0 ? std::sqrt(velocity_sq_error / static_cast<double>(velocity_samples))
                               : kNaN;
 }
+double TrackerScore::laggedTruthRmse() const noexcept {
+  return velocity_samples > 0
+             ? std::sqrt(lagged_truth_sq_error / static_cast<double>(velocity_samples))
+             : kNaN;
+}
+double TrackerScore::laggedTruthF1(int i) const noexcept {
+  if (i < 0 || i >= kLags) return kNaN;
+  const double d = 2.0 * static_cast<double>(lag_tp[i]) + static_cast<double>(lag_fp[i] + lag_fn[i]);
+  return d > 0.0 ? 2.0 * static_cast<double>(lag_tp[i]) / d : kNaN;
+}
 double TrackerScore::movingF1() const noexcept {
   const double d =
       2.0 * static_cast<double>(moving_tp) + static_cast<double>(moving_fp + moving_fn);
@@ -243,6 +253,12 @@ double TrackerScore::movingF1() const noexcept {
 void TrackerScore::merge(const TrackerScore& o) {
   velocity_samples += o.velocity_samples;
   velocity_sq_error += o.velocity_sq_error;
+  lagged_truth_sq_error += o.lagged_truth_sq_error;
+  for (int i = 0; i < kLags; ++i) {
+    lag_tp[i] += o.lag_tp[i];
+    lag_fp[i] += o.lag_fp[i];
+    lag_fn[i] += o.lag_fn[i];
+  }
   moving_tp += o.moving_tp;
   moving_fp += o.moving_fp;
   moving_fn += o.moving_fn;
@@ -382,6 +398,22 @@ PredictionBound predictionBound(const std::vector<PredictionPair>& pairs, double
   b.across_p95 = shareQuantile(across, share);
   b.body_minus_true_median = medianOfDoubles(body_minus_true);
   b.body_below_true = static_cast<double>(below) / static_cast<double>(pairs.size());
+  std::int64_t in_tracker = 0, in_true_radius = 0, in_true_centre = 0;
+  for (const PredictionPair& p : pairs) {
+    const Eigen::Vector2d& axes = p.semi_axes;
+    const double angle = p.orientation;
+    if (footprintContainsDisc(pairFootprint(p.body_radius, axes, angle), p.error, p.true_radius))
+      ++in_tracker;
+    if (footprintContainsDisc(pairFootprint(p.true_radius, axes, angle), p.error, p.true_radius))
+      ++in_true_radius;
+    if (footprintContainsDisc(pairFootprint(p.body_radius, axes, angle), Eigen::Vector2d::Zero(),
+                              p.true_radius))
+      ++in_true_centre;
+  }
+  const auto n = static_cast<double>(pairs.size());
+  b.tracker_coverage = static_cast<double>(in_tracker) / n;
+  b.true_radius_coverage = static_cast<double>(in_true_radius) / n;
+  b.true_centre_coverage = static_cast<double>(in_true_centre) / n;
 
   const Eigen::Vector2d none = Eigen::Vector2d::Zero();
   b.shapes.push_back(evaluateShape("disc r_true + s", pairs, share,
@@ -413,6 +445,11 @@ PredictionBound predictionBound(const std::vector<PredictionPair>& pairs, double
         covarianceEllipse(p.covariance, x, axes, angle);
         return pairFootprint(p.true_radius, axes, angle);
       }));
+  b.shapes.push_back(evaluateShape("tracker's ellipse, r_body + m", pairs, share,
+                                   [&](const PredictionPair& p, double x) {
+                                     return pairFootprint(p.body_radius + x, p.semi_axes,
+                                                          p.orientation);
+                                   }));
   ShapeBound best;
   best.median_area_ratio = kInf;
   for (double aspect : {0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0}) {
@@ -470,6 +507,11 @@ std::string toText(const PredictionBound& b) {
                 "median %.3f m, p95 %.3f m\n",
                 b.oracle_error_median, b.oracle_error_p95);
   o << line;
+  std::snprintf(line, sizeof(line),
+                "    the tracker's area (r_body + k-sigma ellipse) contains %.3f; with r_true for "
+                "r_body %.3f; about the true centre %.3f\n",
+                b.tracker_coverage, b.true_radius_coverage, b.true_centre_coverage);
+  o << line;
   for (const ShapeBound& s : b.shapes) {
     std::snprintf(line, sizeof(line),
                   "    %-34s parameter %7.3f aspect %4.2f: inside %.3f, median area ratio %.2f\n",
@@ -487,7 +529,10 @@ std::string toJson(const PredictionBound& b) {
     << ", \"oracle_error_median\": " << number(b.oracle_error_median)
     << ", \"oracle_error_p95\": " << number(b.oracle_error_p95)
     << ", \"body_minus_true_median\": " << number(b.body_minus_true_median)
-    << ", \"body_below_true\": " << number(b.body_below_true) << ", \"shapes\": [";
+    << ", \"body_below_true\": " << number(b.body_below_true)
+    << ", \"tracker_coverage\": " << number(b.tracker_coverage)
+    << ", \"true_radius_coverage\": " << number(b.true_radius_coverage)
+    << ", \"true_centre_coverage\": " << number(b.true_centre_coverage) << ", \"shapes\": [";
   for (std::size_t i = 0; i < b.shapes.size(); ++i) {
     const ShapeBound& s = b.shapes[i];
     o << (i ? ", " : "") << "{\"shape\": \"" << s.shape << "\", \"parameter\": "
@@ -678,12 +723,25 @@ RunRecord runScene(const EvalScene& spec, std::uint64_t seed, const RunOptions& 
         const EvalTrack& et =
             frame.tracks[w][static_cast<std::size_t>(cols[static_cast<std::size_t>(j)])];
         score.velocity_sq_error += (et.velocity - body.velocity).squaredNorm();
+        if (!rec.frames.empty()) {
+          score.lagged_truth_sq_error +=
+              (rec.frames.back().bodies[b].velocity - body.velocity).squaredNorm();
+        }
         ++score.velocity_samples;
         const bool truly_moving = body.velocity.norm() >= opt.moving_speed_threshold;
         if (truly_moving && et.moving) ++score.moving_tp;
         if (!truly_moving && et.moving) ++score.moving_fp;
         if (truly_moving && !et.moving) ++score.moving_fn;
         if (!truly_moving && !et.moving) ++score.moving_tn;
+        for (int l = 0; l < TrackerScore::kLags; ++l) {
+          const auto lag = static_cast<std::size_t>(TrackerScore::kLagFrames[l]);
+          if (rec.frames.size() < lag) continue;
+          const bool then_moving = rec.frames[rec.frames.size() - lag].bodies[b].velocity.norm() >=
+                                   opt.moving_speed_threshold;
+          if (truly_moving && then_moving) ++score.lag_tp[l];
+          if (!truly_moving && then_moving) ++score.lag_fp[l];
+          if (truly_moving && !then_moving) ++score.lag_fn[l];
+        }
         const ObstaclePrediction* ob = nullptr;
         for (const ObstaclePrediction& o : predictions.obstacles) {
           if (o.track_id == et.id) ob = &o;
@@ -713,6 +771,8 @@ RunRecord runScene(const EvalScene& spec, std::uint64_t seed, const RunOptions& 
             pair.true_radius = r;
             pair.body_radius = fp.body_radius;
             pair.covariance = fp.covariance;
+            pair.semi_axes = fp.semi_axes;
+            pair.orientation = fp.orientation;
             pair.velocity = ob->velocity;
             pair.oracle_error = c - (body.position + body.velocity * (fp.time - t));
             score.bound_pairs[bound_index].push_back(pair);
@@ -941,10 +1001,17 @@ std::string toJson(const SceneFigures& f) {
     o << ", \"mota_min_seed\": " << number(f.mota_min[w])
       << ", \"mota_max_seed\": " << number(f.mota_max[w]);
     o << ", \"velocity_rmse\": " << number(s.velocityRmse())
+      << ", \"velocity_rmse_truth_0.1s_late\": " << number(s.laggedTruthRmse())
       << ", \"velocity_samples\": " << s.velocity_samples;
     o << ", \"moving\": {\"tp\": " << s.moving_tp << ", \"fp\": " << s.moving_fp
       << ", \"fn\": " << s.moving_fn << ", \"tn\": " << s.moving_tn
       << ", \"f1\": " << number(s.movingF1()) << "}";
+    o << ", \"moving_f1_truth_late\": {";
+    for (int l = 0; l < TrackerScore::kLags; ++l) {
+      o << (l ? ", " : "") << "\"" << number(0.1 * TrackerScore::kLagFrames[l])
+        << "\": " << number(s.laggedTruthF1(l));
+    }
+    o << "}";
     o << ", \"prediction\": [";
     for (std::size_t k = 0; k < s.horizons.size(); ++k) {
       const HorizonFigures& h = s.horizons[k];
@@ -1032,7 +1099,15 @@ std::string table(const SceneFigures& f) {
   count("", f.all[0].partly_tracked, f.all[1].partly_tracked, "");
   count("", f.all[0].mostly_lost, f.all[1].mostly_lost, "");
   row("velocity RMSE [m/s]", f.score[0].velocityRmse(), f.score[1].velocityRmse(), "<= 0.15");
+  row("velocity RMSE, truth 0.1 s late", f.score[0].laggedTruthRmse(),
+      f.score[1].laggedTruthRmse(), "(oracle)");
   row("moving / static F1", f.score[0].movingF1(), f.score[1].movingF1(), ">= 0.95");
+  for (int l = 0; l < TrackerScore::kLags; ++l) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "moving F1, truth %.1f s late",
+                  0.1 * TrackerScore::kLagFrames[l]);
+    row(name, f.score[0].laggedTruthF1(l), f.score[1].laggedTruthF1(l), "(oracle)");
+  }
   const HorizonFigures* h0 = horizonAt(f.score[0], 0.5);
   const HorizonFigures* h1 = horizonAt(f.score[1], 0.5);
   row("inside predicted area @ 0.5 s", h0 ? h0->coverage() : kNaN, h1 ? h1->coverage() : kNaN,

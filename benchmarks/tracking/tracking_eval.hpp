@@ -161,6 +161,8 @@ struct PredictionPair {
   double true_radius = 0.0;                         ///< [m]
   double body_radius = 0.0;                         ///< The track's body radius [m]
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  ///< Predicted position covariance [m^2]
+  Eigen::Vector2d semi_axes = Eigen::Vector2d::Zero();   ///< The tracker's ellipse [m]
+  double orientation = 0.0;                              ///< ... its major axis [rad]
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();    ///< The track's velocity now [m/s]
   /// The error of the constant-velocity oracle: true footprint centre minus (true position now
   /// + true velocity now x horizon) [m]; what no constant-velocity prediction can beat.
@@ -182,7 +184,8 @@ struct ShapeBound {
 /// each family reaching `share` containment: the disc r_true + s (true radius known, constant
 /// slack), the disc r_body + s, the disc r_body + k sqrt(lambda_max) (the tracker's disc with a
 /// fitted k), the Minkowski sum of the disc r_body and the k-sigma ellipse of the covariance
-/// (fitted k; also with r_true in place of r_body), and of the disc r_body and an ellipse along
+/// (fitted k; also with r_true in place of r_body), the tracker's own ellipse with the body
+/// radius enlarged by a fitted margin m, and the Minkowski sum of the disc r_body and an ellipse along
 /// the track's velocity with constant semi-axes (fitted aspect and size); then the same
 /// constant-slack disc and velocity ellipse about the constant-velocity oracle's centre with the
 /// true radius (the best any constant-velocity prediction can do with these shapes).
@@ -193,6 +196,9 @@ struct PredictionBound {
   double along_p95 = 0.0, across_p95 = 0.0;    ///< |error| along / across the velocity [m]
   double body_minus_true_median = 0.0;         ///< r_body - r_true [m]
   double body_below_true = 0.0;                ///< Share of pairs with r_body < r_true
+  /// The tracker's own area (r_body + k_sigma ellipse) and what limits it: its containment,
+  /// with r_true in place of r_body, and with the true centre in place of the predicted one.
+  double tracker_coverage = 0.0, true_radius_coverage = 0.0, true_centre_coverage = 0.0;
   std::vector<ShapeBound> shapes;
 };
 PredictionBound predictionBound(const std::vector<PredictionPair>& pairs, double share = 0.95);
@@ -204,6 +210,19 @@ std::string toJson(const PredictionBound& bound);
 struct TrackerScore {
   std::int64_t velocity_samples = 0;
   double velocity_sq_error = 0.0;  ///< Sum of |v_track - v_true|^2 [m^2/s^2]
+  /// The same pairs scored for an oracle that knows the true velocity one evaluation period
+  /// (0.1 s) late: sum of |v_true(t - 0.1 s) - v_true(t)|^2 [m^2/s^2], what a causal estimator
+  /// with that lag cannot beat (pairs at the first evaluation time count 0).
+  double lagged_truth_sq_error = 0.0;
+  double laggedTruthRmse() const noexcept;  ///< [m/s]
+  /// The moving / static classification of an oracle that knows the true speed kLagFrames[i]
+  /// evaluation periods late (moving if it was >= moving_speed_threshold then): what a causal
+  /// classifier with that lag cannot beat. Pairs earlier than the lag are left out.
+  static constexpr int kLags = 4;
+  static constexpr int kLagFrames[kLags] = {1, 2, 3, 5};
+  std::int64_t lag_tp[kLags] = {0, 0, 0, 0}, lag_fp[kLags] = {0, 0, 0, 0},
+               lag_fn[kLags] = {0, 0, 0, 0};
+  double laggedTruthF1(int i) const noexcept;
   std::int64_t moving_tp = 0, moving_fp = 0, moving_fn = 0, moving_tn = 0;  ///< positive: moving
   std::vector<HorizonFigures> horizons;    ///< k = 0 .. horizon / step
   /// Every pair at horizon 0 ([0]) and at 0.5 s ([1]), for predictionBound.

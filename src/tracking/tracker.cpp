@@ -51,6 +51,7 @@ struct Tracker::Impl {
   TrackerStats stats;
   double gate_chi2 = 0.0;
   double moving_chi2 = 0.0;
+  double moving_exit_chi2 = 0.0;  ///< The test a moving track must fail to become static
 
   // Per-frame scratch (sized at construction).
   std::vector<CvState> pred;
@@ -338,7 +339,11 @@ struct Tracker::Impl {
                  walking.velocity().norm() >= opt.min_moving_speed;
     } else {
       t.moving_statistic = ConstantVelocityKalman::velocityStatistic(t.state);
-      t.moving = movingTest(t.state, t.moving_statistic);
+      // Hysteresis: a moving track stays moving while its velocity passes the looser test.
+      t.moving = t.moving ? (std::isfinite(t.moving_statistic) &&
+                             t.moving_statistic > moving_exit_chi2 &&
+                             t.state.velocity().norm() >= opt.min_moving_speed)
+                          : movingTest(t.state, t.moving_statistic);
     }
   }
 
@@ -579,6 +584,9 @@ Tracker::Tracker(std::vector<TrackingSensor> sensors, const TrackerOptions& o,
               o.max_frame_age);
   checkOption(o.moving_significance > 0.0 && o.moving_significance < 1.0, "moving_significance",
               o.moving_significance);
+  checkOption(o.moving_exit_significance >= o.moving_significance &&
+                  o.moving_exit_significance < 1.0,
+              "moving_exit_significance", o.moving_exit_significance);
   checkOption(std::isfinite(o.prediction_step) && o.prediction_step > 0.0 &&
                   o.prediction_horizon / o.prediction_step <= 10000.0,
               "prediction_step", o.prediction_step);
@@ -611,6 +619,7 @@ Tracker::Tracker(std::vector<TrackingSensor> sensors, const TrackerOptions& o,
   }
   m.gate_chi2 = chiSquare2Quantile(o.gate_probability);
   m.moving_chi2 = chiSquare2Quantile(1.0 - o.moving_significance);
+  m.moving_exit_chi2 = chiSquare2Quantile(1.0 - o.moving_exit_significance);
   const auto nt = static_cast<std::size_t>(o.max_tracks);
   const auto nh = static_cast<std::size_t>(o.grid.max_hypotheses);
   m.tracks.reserve(nt);

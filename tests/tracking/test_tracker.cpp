@@ -301,6 +301,67 @@ TEST(Tracker, MovingStaticClassification) {
   EXPECT_FALSE(tr.isMoving(s));
 }
 
+/// A target walks at 0.8 m/s, is hidden for `gap` seconds while it walks on, reappears, walks
+/// until 5 s and then stands. Returns per update after the reappearance whether the track is
+/// moving, and the time after the stop by which it is static for good (NaN: never).
+struct MovingTrace {
+  std::vector<bool> moving_after_gap;  ///< Updates in [reappearance, stop)
+  double static_after_stop = std::numeric_limits<double>::quiet_NaN();
+};
+MovingTrace movingThroughAGap(double exit_significance, double gap) {
+  TrackerOptions o;
+  o.motion_model = MotionModel::kConstantVelocity;
+  o.moving_significance = 0.05;
+  o.moving_exit_significance = exit_significance;
+  // Measured like a depth camera's whole-body component (sigma 0.15 m): 0.8 m/s is then
+  // significant at 5 % in the steady state (statistic about 7.1 > 5.99), but not for about a
+  // second after a 1 s gap (about 5.1 to 5.4).
+  TrackingSensor sensor = cloud();
+  sensor.measurement_sigma = 0.15;
+  Tracker tr({sensor}, o);
+  const Eigen::Vector2d p0(-2.0, 0.5), v(0.8, 0.0);
+  const double hide = 2.0, stop = 5.0;
+  MovingTrace trace;
+  for (int k = 0; k <= 270; ++k) {
+    const double t = k / 30.0;
+    const bool hidden = t > hide && t < hide + gap;
+    const Eigen::Vector2d p = p0 + v * std::min(t, stop);
+    EXPECT_EQ(tr.processFrame(cloudOf("cloud", t, hidden ? std::vector<Disc>{}
+                                                         : std::vector<Disc>{{p, 0.2, 1.7}})),
+              Status::kSuccess);
+    const auto c = confirmedTracks(tr);
+    if (hidden || c.size() != 1) continue;
+    if (t >= hide + gap && t < stop) trace.moving_after_gap.push_back(c[0]->moving);
+    if (t >= stop) {
+      if (c[0]->moving) {
+        trace.static_after_stop = std::numeric_limits<double>::quiet_NaN();
+      } else if (std::isnan(trace.static_after_stop)) {
+        trace.static_after_stop = t - stop;
+      }
+    }
+  }
+  return trace;
+}
+
+TEST(Tracker, MovingHysteresisKeepsAWalkerMovingThroughAnOcclusion) {
+  // After 1 s hidden, the velocity's covariance has grown (q t = 0.3 m^2/s^2) and the updates
+  // find 0.8 m/s no longer significant at 5 %: without hysteresis the walker is static for a
+  // while, with it (exit test at 50 %: statistic > 1.39) it stays moving; it becomes static
+  // within 0.6 s of the stop (later than without, by the looser exit test).
+  const MovingTrace with = movingThroughAGap(0.5, 1.0);
+  const MovingTrace without = movingThroughAGap(0.05, 1.0);
+  ASSERT_GT(with.moving_after_gap.size(), 50u);
+  ASSERT_EQ(with.moving_after_gap.size(), without.moving_after_gap.size());
+  EXPECT_EQ(std::count(with.moving_after_gap.begin(), with.moving_after_gap.end(), false), 0);
+  EXPECT_GT(std::count(without.moving_after_gap.begin(), without.moving_after_gap.end(), false),
+            10);
+  EXPECT_LE(with.static_after_stop, 0.6);  // measured 0.37 s (without: 0.10 s)
+  EXPECT_LE(without.static_after_stop, with.static_after_stop);
+  // The baseline keeps the test as it was: 5 %, no hysteresis.
+  EXPECT_EQ(TrackerOptions().baseline().moving_significance, 0.05);
+  EXPECT_EQ(TrackerOptions().baseline().moving_exit_significance, 0.05);
+}
+
 TEST(Tracker, ImmTracksWalkingAndStandingTarget) {
   // The IMM tracker on a pair of legs that walks at 0.8 m/s for 4 s and then stands
   // for 2 s (noise-free scans; a leg pair is measured with the laser's sigma, 5 cm): while
@@ -348,6 +409,7 @@ TEST(Tracker, PredictionContainsTheTrueFootprint) {
   TrackerOptions o;
   o.cloud_sigma = 0.03;
   o.min_body_radius = 0.0;
+  o.body_radius_margin = 0.0;  // the body radius as measured
   o.motion_model = MotionModel::kConstantVelocity;
   o.acceleration_noise = 0.02;  // the target does not accelerate
   Tracker tr({cloud()}, o);

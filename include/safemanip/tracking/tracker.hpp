@@ -204,8 +204,21 @@ struct TrackerOptions {
 
   // ---- moving / static ----------------------------------------------------------------------
   /// Significance level alpha of the moving test: moving if v^T P_vv^-1 v exceeds the chi-square
-  /// (2 dof) quantile 1 - alpha (0.05: 5.99) AND |v| >= min_moving_speed. In (0, 1).
-  double moving_significance = 0.05;
+  /// (2 dof) quantile 1 - alpha (0.5: 1.39; 0.05: 5.99) AND |v| >= min_moving_speed. In (0, 1).
+  /// 0.5, not 0.05: a person walking at 0.8 m/s measured as lone legs (single_leg_sigma) has a
+  /// steady-state statistic of about 4.9, below 5.99, so at 0.05 walking people were static in
+  /// a quarter of the crowded scene's pairs; the speed gate keeps standing people static
+  /// (eval_tracking, 5 seeds: F1 crowded 0.855 -> 0.920, nominal 0.937 -> 0.961).
+  double moving_significance = 0.5;
+  /// Hysteresis (MotionModel::kConstantVelocity): a track classified as moving stays moving
+  /// while its statistic exceeds the quantile 1 - moving_exit_significance (0.5: 1.39) and
+  /// |v| >= min_moving_speed; it becomes static only when the velocity is that close to zero.
+  /// A walking person's velocity loses significance while the filter is uncertain (a lone leg
+  /// measured with single_leg_sigma, a merge, an occlusion), not because the person stops.
+  /// In [moving_significance, 1); equal to it (the default): no hysteresis. (Measured with
+  /// moving_significance 0.05: exit 0.5 raises the crowded scene's F1 from 0.855 to 0.879; with
+  /// 0.5 an exit at 0.8 adds nothing.)
+  double moving_exit_significance = 0.5;
   double min_moving_speed = 0.25;  ///< [m/s], >= 0 (people walk at 0.6 m/s or faster)
   /// With MotionModel::kImm the test is on the walking mode (its velocity and covariance), and
   /// a track is moving only if the walking mode's probability is at least this, in [0, 1].
@@ -223,19 +236,26 @@ struct TrackerOptions {
   /// distance from the centroid to the farthest cell centre plus half a cell), at least this [m]
   /// (a laser sees only a person's legs, a person's arms reach farther), >= 0.
   double min_body_radius = 0.2;
-  /// Added to the body radius [m], >= 0.
-  double body_radius_margin = 0.0;
+  /// Added to the body radius [m], >= 0. The smoothed radius of what the sensors see falls
+  /// short of a person's true footprint (arms a laser never sees): in the evaluation it is
+  /// below the true radius in about 60 % of the pairs (median -0.03 m), and 0.03 m is what the
+  /// crowded scene needs for 95 % containment at 0.5 s (docs/tracking.md, "The predicted area").
+  double body_radius_margin = 0.04;
   /// Predictions include tentative tracks too (default: confirmed only).
   bool predict_tentative = false;
 
   /// The options of the position-only baseline: these options with use_features = false, the
-  /// constant-velocity filter, and the start-up rules of the tracker before they were added
-  /// (pair_wide_components), so that the comparison stays with the same baseline.
+  /// constant-velocity filter, and the start-up rules, moving test and body radius of the
+  /// tracker before they were changed (pair_wide_components; moving_significance 0.05 without
+  /// hysteresis; no body_radius_margin), so that the comparison stays with the same baseline.
   TrackerOptions baseline() const {
     TrackerOptions b = *this;
     b.use_features = false;
     b.motion_model = MotionModel::kConstantVelocity;
     b.pair_wide_components = true;
+    b.moving_significance = 0.05;
+    b.moving_exit_significance = 0.05;
+    b.body_radius_margin = 0.0;
     return b;
   }
 };
