@@ -221,12 +221,12 @@ struct SmoothingPipelineOptions {
   bool interval_removal = true;
   bool vertex_removal = true;
   RandomShortcutOptions shortcuts;  ///< max_attempts 0 skips the random shortcuts.
-  /// max_attempts 0 skips the partial shortcuts. The pipeline tries 5 per round, stopping
-  /// after 3 failures in a row (the step alone defaults to 30 / 10, as the thorough preset).
+  /// max_attempts 0 skips the partial shortcuts. The pipeline tries 6 per round, stopping
+  /// after 4 failures in a row (the step alone defaults to 30 / 10, as the thorough preset).
   PartialShortcutOptions partial = [] {
     PartialShortcutOptions o;
-    o.max_attempts = 5;
-    o.max_consecutive_failures = 3;
+    o.max_attempts = 6;
+    o.max_consecutive_failures = 4;
     return o;
   }();
   JointFlatteningOptions flattening;
