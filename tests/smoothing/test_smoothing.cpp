@@ -390,7 +390,7 @@ TEST(Smoothing, PresetsAndTheRoundGainBoundTheChecks) {
   EXPECT_EQ(thorough.partial.max_attempts, 30);
   EXPECT_EQ(thorough.partial.max_consecutive_failures, 10);
   EXPECT_TRUE(thorough.centre_connections);
-  EXPECT_EQ(SmoothingPipelineOptions{}.partial.max_attempts, 6);
+  EXPECT_EQ(SmoothingPipelineOptions{}.partial.max_attempts, 10);
   EXPECT_FALSE(SmoothingPipelineOptions{}.centre_connections);
   ArmScene scene(true);
   Rng rng(11);

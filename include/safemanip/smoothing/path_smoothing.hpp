@@ -221,12 +221,12 @@ struct SmoothingPipelineOptions {
   bool interval_removal = true;
   bool vertex_removal = true;
   RandomShortcutOptions shortcuts;  ///< max_attempts 0 skips the random shortcuts.
-  /// max_attempts 0 skips the partial shortcuts. The pipeline tries 6 per round, stopping
-  /// after 4 failures in a row (the step alone defaults to 30 / 10, as the thorough preset).
+  /// max_attempts 0 skips the partial shortcuts. The pipeline tries 10 per round, stopping
+  /// after 5 failures in a row (the step alone defaults to 30 / 10, as the thorough preset).
   PartialShortcutOptions partial = [] {
     PartialShortcutOptions o;
-    o.max_attempts = 6;
-    o.max_consecutive_failures = 4;
+    o.max_attempts = 10;
+    o.max_consecutive_failures = 5;
     return o;
   }();
   JointFlatteningOptions flattening;
@@ -244,9 +244,12 @@ struct SmoothingPipelineOptions {
   double min_round_gain = 0.01;
 
   /// The defaults were chosen on eval_smoothing against OMPL's simplifyMax with the same
-  /// certified check (medians per path; docs/benchmarks.md has the figures): short rounds of
-  /// few partial shortcuts, repeated while a round still gains 1 %, are the cheapest way
-  /// below 0.95x simplifyMax's length on the LWR4 table-and-shelf scene.
+  /// certified check (medians per path over 30 LWR4 table-and-shelf paths; docs/benchmarks.md
+  /// has the figures): rounds of 10 partial shortcuts, repeated while a round still gains 1 %,
+  /// without centre connections: length 0.96x at 0.68x simplifyMax's time (84 checks against
+  /// its 221), where the earlier default (2 rounds with centre connections) needed 0.79x and
+  /// 106 checks for the same length; fewer partial shortcuts (6 per round) are cheaper
+  /// (0.56x, 56 checks) but longer (0.98x).
   /// Fewer checks, longer paths: one round, no partial shortcuts.
   static SmoothingPipelineOptions fast();
   /// More partial shortcuts (30 attempts per round, stop after 10 failures in a row), centre
