@@ -204,6 +204,7 @@ TEST(Smoothing, PartialShortcutsShortenTheDetourDeterministically) {
   EXPECT_EQ(r1.status, Status::kSuccess);
   EXPECT_LT(r1.length_after, r1.length_before - 0.1) << "seed " << o.seed;
   EXPECT_NEAR(r1.length_after, pathLength(m, p1), 1e-12);
+  EXPECT_EQ(r1.motion_checks, r2.motion_checks);
   ASSERT_EQ(p1.size(), p2.size());
   for (std::size_t i = 0; i < p1.size(); ++i) EXPECT_EQ(p1.waypoints[i], p2.waypoints[i]);
   EXPECT_EQ(verifyPath(*scene.context, p1), Status::kSuccess);
