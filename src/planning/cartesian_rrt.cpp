@@ -61,8 +61,9 @@ struct CartesianRrt::Impl {
   // Extends the tree toward target (greedily if greedy_extension); the last vertex added, or -1.
   int extend(const Eigen::VectorXd& target);
   int pickApproachStart();
-  // Certifies chain_ from index `from` (already in a tree) toward `to`, step by step or lazily
-  // (lazy_approach_checks); add(t, a) is called for every configuration t joined (from a).
+  // Certifies chain_ from index `from` (already in a tree) toward `to`: lazily (the whole chain
+  // first, lazy_approach_checks), then step by step; add(t, a) is called for every
+  // configuration t joined (from a).
   // Returns the index of the last configuration joined.
   template <class Add>
   int walk(int from, int to, Add&& add);
@@ -295,18 +296,20 @@ int CartesianRrt::Impl::pickApproachStart() {
 template <class Add>
 int CartesianRrt::Impl::walk(int from, int to, Add&& add) {
   const int dir = to >= from ? 1 : -1;
-  const bool lazy = options.lazy_approach_checks;
+  // Lazy: the whole rest of the chain as one segment first; once that is refused, step by step
+  // (a chain that collides at all usually collides early in clutter, where short steps are the
+  // cheaper certificates).
+  bool whole = options.lazy_approach_checks;
   int a = from;
-  int t = lazy ? to : a + dir;
   while (a != to) {
+    const int t = whole ? to : a + dir;
     if (checker.motionValid(chain_[static_cast<std::size_t>(a)], chain_[static_cast<std::size_t>(t)])) {
       add(t, a);
       a = t;
-      t = lazy ? to : a + dir;
       continue;
     }
-    if (t == a + dir) break;  // the very next configuration is not reachable: blocked
-    t = a + (t - a) / 2;      // bisect (|t - a| >= 2, so t moves strictly between a and t)
+    if (t == a + dir) break;  // the next configuration is not reachable: blocked
+    whole = false;
   }
   return a;
 }
@@ -366,7 +369,7 @@ void CartesianRrt::Impl::approach(int v) {
   const int last = static_cast<int>(chain_.size()) - 1;
   if (last == 0) return;
   // 2. Certify the chain forward from the vertex (lazily: the longest certified straight
-  // segments, bisected when refused); the configurations it joins become vertices.
+  // segment first, then step by step); the configurations it joins become vertices.
   int prev = v;
   const int ok = walk(0, last, [&](int t, int) {
     prev = insert(chain_[static_cast<std::size_t>(t)], prev, false);

@@ -148,11 +148,12 @@ struct CartesianRrtOptions : PlannerOptions {
   /// bends no more than it must). false: no pull (the options in `ik`, if any, apply).
   bool approach_keeps_posture = true;
   /// Lazy certification of an approach chain: the descent first computes the whole chain (one
-  /// configuration per approach_step along the Cartesian line), then certifies it in as few
-  /// straight configuration-space segments as checkMotion accepts (the whole chain first,
-  /// bisected where refused), and only the joined configurations become vertices. false: every
-  /// step is certified and becomes a vertex (the paper's chain). Either way every joined
-  /// segment is certified; a refused one ends the chain at its last certified configuration.
+  /// configuration per approach_step along the Cartesian line), then checkMotion certifies the
+  /// straight configuration-space segment from the chain's start to its end; only if that is
+  /// refused is the chain certified step by step. An accepted chain adds one vertex (the goal
+  /// configuration) instead of one per step. false: every step is certified and becomes a
+  /// vertex (the paper's chain). Either way every joined segment is certified; a refused step
+  /// ends the chain at its last certified configuration.
   bool lazy_approach_checks = true;
   /// After the first exact solution keep improving (RRT*) for this long [s]; the termination
   /// condition still ends the search first. 0 returns at the first solution.
