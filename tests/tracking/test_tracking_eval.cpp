@@ -335,6 +335,57 @@ TEST(TrackingEvalScoring, StaticObjectsAndUnseenBodiesAreDistractors) {
 
 // ---- the smoke run ---------------------------------------------------------------------------
 
+TEST(TrackingEvalScoring, PredictionBoundOnHandMadePairs) {
+  // 20 pairs, true and body radius 0.3 m, centre errors 0.01 .. 0.20 m along rotating
+  // directions, isotropic covariance (sigma 0.1 m), the tracker's ellipse k = 1.5 (0.15 m), the
+  // constant-velocity oracle off by half the error. 95 % of 20 = 19 pairs.
+  std::vector<PredictionPair> pairs;
+  for (int i = 1; i <= 20; ++i) {
+    PredictionPair p;
+    const double a = 0.7 * i;
+    p.error = 0.01 * i * Eigen::Vector2d(std::cos(a), std::sin(a));
+    p.true_radius = 0.3;
+    p.body_radius = 0.3;
+    p.covariance = 0.01 * Eigen::Matrix2d::Identity();
+    p.semi_axes = Eigen::Vector2d(0.15, 0.15);
+    p.velocity = Eigen::Vector2d(1.0, 0.0);
+    p.oracle_error = 0.5 * p.error;
+    pairs.push_back(p);
+  }
+  const PredictionBound b = predictionBound(pairs);
+  EXPECT_EQ(b.pairs, 20);
+  EXPECT_NEAR(b.error_median, 0.11, 1e-12);  // the 11th smallest
+  EXPECT_NEAR(b.error_p95, 0.19, 1e-12);     // the 19th smallest
+  EXPECT_NEAR(b.oracle_error_p95, 0.095, 1e-12);
+  EXPECT_NEAR(b.body_minus_true_median, 0.0, 1e-12);
+  EXPECT_NEAR(b.body_below_true, 0.0, 1e-12);
+  EXPECT_NEAR(b.tracker_coverage, 0.75, 1e-12);      // errors up to 0.15 m
+  EXPECT_NEAR(b.true_radius_coverage, 0.75, 1e-12);  // r_true = r_body here
+  EXPECT_NEAR(b.true_centre_coverage, 1.0, 1e-12);
+  std::map<std::string, ShapeBound> shapes;
+  for (const ShapeBound& sb : b.shapes) shapes[sb.shape] = sb;
+  // Disc r_true + s: s = 0.19 m, area ((0.3 + 0.19) / 0.3)^2 = 2.6678.
+  const double ratio = (0.49 / 0.3) * (0.49 / 0.3);
+  ASSERT_EQ(shapes.count("disc r_true + s"), 1u);
+  EXPECT_NEAR(shapes["disc r_true + s"].parameter, 0.19, 1e-6);
+  EXPECT_NEAR(shapes["disc r_true + s"].coverage, 0.95, 1e-12);
+  EXPECT_NEAR(shapes["disc r_true + s"].median_area_ratio, ratio, 1e-4);
+  // k sigma = 0.19 m: k = 1.9, for the disc and (isotropic) the ellipse alike.
+  EXPECT_NEAR(shapes["disc r_body + k sqrt(lambda_max)"].parameter, 1.9, 1e-5);
+  EXPECT_NEAR(shapes["r_body + k-sigma ellipse"].parameter, 1.9, 1e-5);
+  EXPECT_NEAR(shapes["r_body + k-sigma ellipse"].median_area_ratio, ratio, 1e-4);
+  // The tracker's 0.15 m ellipse needs 0.04 m more body radius.
+  EXPECT_NEAR(shapes["tracker's ellipse, r_body + m"].parameter, 0.04, 1e-6);
+  // The oracle: s = 0.095 m.
+  EXPECT_NEAR(shapes["CV oracle: disc r_true + s"].parameter, 0.095, 1e-6);
+  EXPECT_NEAR(shapes["CV oracle: disc r_true + s"].median_area_ratio,
+              (0.395 / 0.3) * (0.395 / 0.3), 1e-4);
+  // The velocity ellipse is never worse than the disc of the same family (aspect 1 is tried).
+  EXPECT_LE(shapes["r_body + velocity ellipse"].median_area_ratio,
+            shapes["disc r_body + s"].median_area_ratio + 1e-6);
+  EXPECT_GE(shapes["r_body + velocity ellipse"].coverage, 0.95);
+}
+
 TEST(TrackingEvalSmoke, ShortNominalRunScoresAndWritesParsableJson) {
   const EvalScene& scene = evalScene("nominal");
   RunOptions options;
