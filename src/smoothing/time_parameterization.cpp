@@ -919,6 +919,7 @@ Status timeInterleaved(const SmoothingContext& context, const Path& path,
     rep.motion_checks += sr.motion_checks;
     rep.shifted_vertices = sr.vertices_moved;
   }
+  const int moved_vertices = rep.shifted_vertices;
   // The bisected interleaving of one path: the fastest verified trajectory and its couplings.
   auto interleave = [&](const Path& input, std::vector<double>& sync_out) -> Built {
     const Prepared pr = prepare(model, input, options);
@@ -1013,11 +1014,27 @@ Status timeInterleaved(const SmoothingContext& context, const Path& path,
   rep.max_chord_deviation = b.max_deviation;
   if (options.blend_vertices && ns > 1) {
     Trajectory blended = blendedTrajectory(context, path, options, rep);
+    bool on_shifted = false;
+    if (moved_vertices > 0) {
+      // The shift moved the slow joints' motion between segments: blending its corners can be
+      // faster still (both paths are certified).
+      TimeParameterizationReport rs;
+      Trajectory bs = blendedTrajectory(context, shifted, options, rs);
+      rep.motion_checks += rs.motion_checks;
+      rep.failed_chords += rs.failed_chords;
+      if (bs.duration() < blended.duration()) {
+        blended = std::move(bs);
+        on_shifted = true;
+        rep.blended_vertices = rs.blended_vertices;
+        rep.blended_duration = rs.blended_duration;
+        rep.max_chord_deviation = std::max(rep.max_chord_deviation, rs.max_chord_deviation);
+      }
+    }
     if (blended.duration() < b.trajectory.duration()) {
       out = std::move(blended);
       rep.blended = true;
-      rep.shifted_vertices = 0;
-      rep.shifted_synchronized = synchronizedDuration(model, path, options);
+      rep.shifted_vertices = on_shifted ? moved_vertices : 0;
+      rep.shifted_synchronized = synchronizedDuration(model, on_shifted ? shifted : path, options);
       rep.synchronized_vertices = rep.interior_vertices - rep.blended_vertices;
       rep.duration = out.duration();
       rep.knots = static_cast<int>(out.points.size());

@@ -138,8 +138,8 @@ SmoothingReport shiftJointMotions(const SmoothingContext& context, Path& path,
 /// the smallest known to pass (to 1/32), and the trajectory is rebuilt and verified again. The
 /// fastest fully verified trajectory is returned; if none was verified, or coupling made one
 /// slower than timeSynchronized, the synchronized trajectory is.
-/// With blend_vertices (the default) the path is also timed by timeBlended, and the faster of
-/// the two verified trajectories is returned (TimeParameterizationReport::blended says which;
+/// With blend_vertices (the default) the path, and the shifted path if the shift moved a
+/// vertex, are also timed by timeBlended, and the fastest verified trajectory is returned (TimeParameterizationReport::blended says which;
 /// per_joint_duration and blended_duration give both).
 /// @return kSuccess; kInvalidInput / kInvalidStart / kInvalidGoal as verifyPath (input not
 /// certified) or for options out of range, leaving `out` unchanged.
