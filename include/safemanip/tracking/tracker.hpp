@@ -230,7 +230,8 @@ struct TrackerOptions {
   /// Footprint radius = body radius + k_sigma * sqrt(largest eigenvalue of the predicted
   /// position covariance). For a Gaussian position error with that (largest) standard deviation
   /// in both axes, P(|e| <= k sigma) = 1 - exp(-k^2 / 2); k = sqrt(-2 ln 0.05) = 2.448 gives the
-  /// 95 % containment target. >= 0.
+  /// 95 % containment target. The footprints' ellipse {e : e^T P^-1 e <= k^2} holds the same
+  /// 1 - exp(-k^2 / 2) for any covariance, in less area when P is elongated. >= 0.
   double k_sigma = 2.448;
   /// The body radius of a track is the largest of its per-sensor smoothed body radii (the
   /// distance from the centroid to the farthest cell centre plus half a cell), at least this [m]
@@ -396,8 +397,11 @@ class Tracker {
 
   /// Predicted footprints at stamp + k * prediction_step, k = 0 .. horizon / step, for every
   /// confirmed track (and tentative ones if predict_tentative): centre and covariance of the
-  /// filter's prediction, radius body_radius + body_radius_margin + k_sigma sqrt(lambda_max),
-  /// height the track's (the grid's ceiling if never measured). `out` is reused: it allocates
+  /// filter's prediction, radius body_radius + body_radius_margin + k_sigma sqrt(lambda_max)
+  /// (the enclosing disc), and the tighter area inside it: FootprintAt::body_radius (the same
+  /// body radius with its margin) and the k_sigma ellipse of the covariance (semi_axes =
+  /// k_sigma sqrt(eigenvalues), orientation of the major axis; footprint_area.hpp), height the
+  /// track's (the grid's ceiling if never measured). `out` is reused: it allocates
   /// only when the number of obstacles grows beyond that of its previous use.
   /// @return kSuccess; kInvalidInput for a non-finite stamp.
   Status predict(double stamp, ObstaclePredictions& out) const noexcept;
