@@ -549,9 +549,12 @@ TEST(TimeParameterization, BisectedBlendsAroundTheBoxKeepEveryLimitAndAreSafe) {
                                  << dense.configurations;
   // The largest blends do cut into the box (what the bisection avoided).
   EXPECT_TRUE(denseCheckTrajectory(scene, free_blended).collides());
-  // timeInterleaved keeps the faster of the per-joint interleaving and the blends.
+  // timeInterleaved keeps the fastest of the per-joint interleaving and the blends (of this
+  // path or of the joint-shifted one).
   ASSERT_EQ(timeInterleaved(*scene.context, p, {}, inter, &ri), Status::kSuccess);
-  EXPECT_NEAR(inter.duration(), std::min(ri.per_joint_duration, blended.duration()), 1e-12);
+  EXPECT_LE(inter.duration(), std::min(ri.per_joint_duration, blended.duration()) + 1e-12);
+  EXPECT_NEAR(inter.duration(), ri.blended ? ri.blended_duration : ri.per_joint_duration, 1e-12);
+  expectLimitsAtEveryMillisecond(inter, 1.0, 1.0, "interleaved");
   EXPECT_FALSE(denseCheckTrajectory(scene, inter).collides());
 }
 
