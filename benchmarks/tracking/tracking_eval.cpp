@@ -240,6 +240,10 @@ double TrackerScore::laggedTruthRmse() const noexcept {
              ? std::sqrt(lagged_truth_sq_error / static_cast<double>(velocity_samples))
              : kNaN;
 }
+double TrackerScore::splitRmse(int i) const noexcept {
+  if (i < 0 || i >= 3 || split_samples[i] == 0) return kNaN;
+  return std::sqrt(split_sq_error[i] / static_cast<double>(split_samples[i]));
+}
 double TrackerScore::laggedTruthF1(int i) const noexcept {
   if (i < 0 || i >= kLags) return kNaN;
   const double d = 2.0 * static_cast<double>(lag_tp[i]) + static_cast<double>(lag_fp[i] + lag_fn[i]);
@@ -254,6 +258,10 @@ void TrackerScore::merge(const TrackerScore& o) {
   velocity_samples += o.velocity_samples;
   velocity_sq_error += o.velocity_sq_error;
   lagged_truth_sq_error += o.lagged_truth_sq_error;
+  for (int i = 0; i < 3; ++i) {
+    split_samples[i] += o.split_samples[i];
+    split_sq_error[i] += o.split_sq_error[i];
+  }
   for (int i = 0; i < kLags; ++i) {
     lag_tp[i] += o.lag_tp[i];
     lag_fp[i] += o.lag_fp[i];
@@ -723,6 +731,19 @@ RunRecord runScene(const EvalScene& spec, std::uint64_t seed, const RunOptions& 
         const EvalTrack& et =
             frame.tracks[w][static_cast<std::size_t>(cols[static_cast<std::size_t>(j)])];
         score.velocity_sq_error += (et.velocity - body.velocity).squaredNorm();
+        {
+          int situation = 2;
+          if (!body.visible) {
+            situation = 0;
+          } else {
+            for (std::size_t back = 1; back <= 5 && back <= rec.frames.size(); ++back) {
+              const Eigen::Vector2d& then = rec.frames[rec.frames.size() - back].bodies[b].velocity;
+              if ((then - body.velocity).norm() > 0.3) situation = 1;
+            }
+          }
+          ++score.split_samples[situation];
+          score.split_sq_error[situation] += (et.velocity - body.velocity).squaredNorm();
+        }
         if (!rec.frames.empty()) {
           score.lagged_truth_sq_error +=
               (rec.frames.back().bodies[b].velocity - body.velocity).squaredNorm();
@@ -1006,6 +1027,13 @@ std::string toJson(const SceneFigures& f) {
     o << ", \"moving\": {\"tp\": " << s.moving_tp << ", \"fp\": " << s.moving_fp
       << ", \"fn\": " << s.moving_fn << ", \"tn\": " << s.moving_tn
       << ", \"f1\": " << number(s.movingF1()) << "}";
+    o << ", \"velocity_split\": {";
+    static const char* const kSplit[] = {"not_visible", "changing", "steady"};
+    for (int i = 0; i < 3; ++i) {
+      o << (i ? ", " : "") << "\"" << kSplit[i] << "\": {\"samples\": " << s.split_samples[i]
+        << ", \"rmse\": " << number(s.splitRmse(i)) << "}";
+    }
+    o << "}";
     o << ", \"moving_f1_truth_late\": {";
     for (int l = 0; l < TrackerScore::kLags; ++l) {
       o << (l ? ", " : "") << "\"" << number(0.1 * TrackerScore::kLagFrames[l])
@@ -1101,6 +1129,12 @@ std::string table(const SceneFigures& f) {
   row("velocity RMSE [m/s]", f.score[0].velocityRmse(), f.score[1].velocityRmse(), "<= 0.15");
   row("velocity RMSE, truth 0.1 s late", f.score[0].laggedTruthRmse(),
       f.score[1].laggedTruthRmse(), "(oracle)");
+  row("velocity RMSE, body not visible", f.score[0].splitRmse(0), f.score[1].splitRmse(0), "");
+  row("  ... visible, velocity changing", f.score[0].splitRmse(1), f.score[1].splitRmse(1), "");
+  row("  ... visible, steady", f.score[0].splitRmse(2), f.score[1].splitRmse(2), "");
+  count("  samples (features): not visible", f.score[0].split_samples[0], f.score[0].split_samples[1],
+        "changing");
+  count("  samples (features): steady", f.score[0].split_samples[2], 0, "");
   row("moving / static F1", f.score[0].movingF1(), f.score[1].movingF1(), ">= 0.95");
   for (int l = 0; l < TrackerScore::kLags; ++l) {
     char name[64];

@@ -215,6 +215,13 @@ struct TrackerScore {
   /// with that lag cannot beat (pairs at the first evaluation time count 0).
   double lagged_truth_sq_error = 0.0;
   double laggedTruthRmse() const noexcept;  ///< [m/s]
+  /// The velocity error split by situation: [0] the body was not visible to any sensor in the
+  /// last evaluation period (the track coasts or lives on merged blobs), [1] visible and its true
+  /// velocity changed by more than 0.3 m/s within the last 0.5 s (starts, stops, turns), [2]
+  /// visible and steady. Samples and sums of squared errors [m^2/s^2].
+  std::int64_t split_samples[3] = {0, 0, 0};
+  double split_sq_error[3] = {0.0, 0.0, 0.0};
+  double splitRmse(int i) const noexcept;  ///< [m/s]
   /// The moving / static classification of an oracle that knows the true speed kLagFrames[i]
   /// evaluation periods late (moving if it was >= moving_speed_threshold then): what a causal
   /// classifier with that lag cannot beat. Pairs earlier than the lag are left out.
