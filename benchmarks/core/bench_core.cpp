@@ -24,11 +24,13 @@
 #include <kdl/frames.hpp>
 #include <kdl/jacobian.hpp>
 #include <kdl/jntarray.hpp>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "common/reference_bubble_radii.hpp"
 #include "safemanip/core/random.hpp"
 #include "safemanip/core/resources.hpp"
 #include "safemanip/core/urdf_model.hpp"
@@ -225,6 +227,64 @@ void BM_FkJacobian_OmniRobLwr4(benchmark::State& state) {
   addCounters(state, s);
 }
 BENCHMARK(BM_FkJacobian_OmniRobLwr4);
+
+// ---- bubble radii: one pass over the shapes beside joint by joint ------------------------------
+// The radii bound how far the robot's shapes move per joint motion; the certified motion check
+// evaluates them at every configuration it visits. The baseline measures every shape again for
+// every joint (the definition, tests/common/reference_bubble_radii.hpp). The 59-sphere Panda of
+// the MotionBenchMaker problems is measured when the shared data is there.
+
+std::shared_ptr<const safemanip::RobotModel> bubbleModel(int which) {
+  if (which == 0) return setup().model;
+  static const std::shared_ptr<const safemanip::RobotModel> panda =
+      []() -> std::shared_ptr<const safemanip::RobotModel> {
+    const std::string urdf =
+        SAFEMANIP_SOURCE_DIR "/../shared/data/vamp/resources/panda/panda_spherized.urdf";
+    if (!std::ifstream(urdf).good()) return nullptr;
+    safemanip::UrdfOptions options;
+    options.tip_link = "panda_hand";
+    return safemanip::UrdfRobotModel::fromFile(urdf, options);
+  }();
+  return panda;
+}
+
+template <bool kReference>
+void BM_BubbleRadii(benchmark::State& state) {
+  const std::shared_ptr<const safemanip::RobotModel> m = bubbleModel(static_cast<int>(state.range(0)));
+  if (!m) {
+    state.SkipWithError("panda_spherized.urdf not found under ../shared/data: Panda case skipped");
+    return;
+  }
+  // The kinematics of every configuration up front: only the radii are timed.
+  safemanip::Rng rng(kSeed);
+  std::vector<safemanip::KinematicsData> kin;
+  Eigen::VectorXd q(m->numJoints());
+  for (std::size_t k = 0; k < kNumConfigs; ++k) {
+    for (int j = 0; j < m->numJoints(); ++j) {
+      q[j] = rng.uniform(std::max(m->lowerLimits()[j], -3.0), std::min(m->upperLimits()[j], 3.0));
+    }
+    kin.push_back(m->makeData());
+    m->forwardKinematics(q, kin.back());
+  }
+  Eigen::VectorXd r(m->numJoints());
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const safemanip::KinematicsData& data = kin[i++ & (kNumConfigs - 1)];
+    if constexpr (kReference) {
+      safemanip::test::referenceBubbleRadii(*m, data, nullptr, r);
+    } else {
+      m->bubbleRadii(data, nullptr, r);
+    }
+    benchmark::DoNotOptimize(r.data());
+    benchmark::ClobberMemory();
+  }
+  std::size_t shapes = 0;
+  for (const safemanip::LinkInfo& l : m->links()) shapes += l.collision.size();
+  state.counters["shapes"] = static_cast<double>(shapes);
+  state.SetLabel(state.range(0) == 0 ? "omnirob_lwr4" : "panda_spherized");
+}
+BENCHMARK_TEMPLATE(BM_BubbleRadii, false)->Arg(0)->Arg(1)->Name("BM_BubbleRadii");
+BENCHMARK_TEMPLATE(BM_BubbleRadii, true)->Arg(0)->Arg(1)->Name("BM_BubbleRadiiJointByJoint");
 
 // ---- KDL baseline -----------------------------------------------------------------------------
 

@@ -103,39 +103,12 @@ double Shape::boundingRadius() const {
 double Shape::maxDistanceFromAxis(const Eigen::Isometry3d& world_T_shape,
                                   const Eigen::Vector3d& point, const Eigen::Vector3d& axis) const {
   // Distance of x from the line: |(x - point) - ((x - point) . axis) axis|.
-  const auto line_distance = [&](const Eigen::Vector3d& x) {
+  double r = 0.0;
+  forEachAxisDistancePoint(world_T_shape, [&](const Eigen::Vector3d& x, double radius_x) {
     const Eigen::Vector3d d = x - point;
-    return (d - d.dot(axis) * axis).norm();
-  };
-  const Eigen::Vector3d c = world_T_shape.translation();
-  const Eigen::Vector3d z = world_T_shape.linear().col(2);
-  switch (type) {
-    case ShapeType::kSphere: return line_distance(c) + radius;
-    case ShapeType::kCapsule: {
-      const Eigen::Vector3d h = 0.5 * length * z;
-      return std::max(line_distance(c + h), line_distance(c - h)) + radius;
-    }
-    case ShapeType::kCylinder: {
-      const Eigen::Vector3d h = 0.5 * length * z;
-      return std::max(line_distance(c + h), line_distance(c - h)) + radius;
-    }
-    case ShapeType::kBox: {
-      double r = 0.0;
-      for (int i = 0; i < 8; ++i) {
-        const Eigen::Vector3d corner(((i & 1) ? 0.5 : -0.5) * box_size.x(),
-                                     ((i & 2) ? 0.5 : -0.5) * box_size.y(),
-                                     ((i & 4) ? 0.5 : -0.5) * box_size.z());
-        r = std::max(r, line_distance(world_T_shape * corner));
-      }
-      return r;
-    }
-    case ShapeType::kMesh: {
-      double r = 0.0;
-      for (const Eigen::Vector3d& v : mesh->vertices) r = std::max(r, line_distance(world_T_shape * v));
-      return r;
-    }
-  }
-  return 0.0;
+    r = std::max(r, (d - d.dot(axis) * axis).norm() + radius_x);
+  });
+  return r;
 }
 
 bool isConvex(const Mesh& mesh, double tolerance) {

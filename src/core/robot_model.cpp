@@ -185,32 +185,35 @@ Status RobotModel::bubbleRadii(const KinematicsData& data, const AttachedObjects
     }
   }
   for (std::size_t j = 0; j < js.size(); ++j) {
-    const Eigen::Index jj = static_cast<Eigen::Index>(j);
-    if (!js[j].isRotational()) {
-      r[jj] = 1.0;
-      continue;
-    }
-    const Eigen::Vector3d& o = data.joint_origin[j];
-    const Eigen::Vector3d& a = data.joint_axis[j];
-    double radius = 0.0;
-    for (std::size_t l = 0; l < ls.size(); ++l) {
-      const std::vector<int>& s = linkSupport(static_cast<int>(l));
-      if (std::find(s.begin(), s.end(), static_cast<int>(j)) == s.end()) continue;
-      const Eigen::Isometry3d& world_T_link = data.world_T_link[l];
-      for (const CollisionGeometry& g : ls[l].collision) {
-        radius = std::max(radius, g.shape.maxDistanceFromAxis(world_T_link * g.link_T_shape, o, a) +
-                                      ls[l].padding);
+    r[static_cast<Eigen::Index>(j)] = js[j].isRotational() ? 0.0 : 1.0;
+  }
+  // Every shape once: its points are placed in the world once and measured against the axis of
+  // each rotational joint that moves it (the same maxima as maxDistanceFromAxis per joint).
+  auto add = [&](const std::vector<int>& support, const Shape& shape,
+                 const Eigen::Isometry3d& world_T_shape, double padding) {
+    shape.forEachAxisDistancePoint(world_T_shape, [&](const Eigen::Vector3d& x, double radius) {
+      for (const int j : support) {
+        const std::size_t ju = static_cast<std::size_t>(j);
+        if (!js[ju].isRotational()) continue;
+        const Eigen::Vector3d d = x - data.joint_origin[ju];
+        const Eigen::Vector3d& a = data.joint_axis[ju];
+        r[j] = std::max(r[j], (d - d.dot(a) * a).norm() + radius + padding);
       }
-      if (attached != nullptr) {
-        for (const AttachedObject& obj : attached->objects()) {
-          if (obj.link != static_cast<int>(l)) continue;
-          radius = std::max(radius, obj.shape.maxDistanceFromAxis(world_T_link * obj.link_T_object,
-                                                                  o, a) +
-                                        obj.padding);
+    });
+  };
+  for (std::size_t l = 0; l < ls.size(); ++l) {
+    const std::vector<int>& support = linkSupport(static_cast<int>(l));
+    const Eigen::Isometry3d& world_T_link = data.world_T_link[l];
+    for (const CollisionGeometry& g : ls[l].collision) {
+      add(support, g.shape, world_T_link * g.link_T_shape, ls[l].padding);
+    }
+    if (attached != nullptr) {
+      for (const AttachedObject& obj : attached->objects()) {
+        if (obj.link == static_cast<int>(l)) {
+          add(support, obj.shape, world_T_link * obj.link_T_object, obj.padding);
         }
       }
     }
-    r[jj] = radius;
   }
   return Status::kSuccess;
 }

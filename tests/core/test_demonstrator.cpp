@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/reference_bubble_radii.hpp"
 #include "common/test_helpers.hpp"
 #include "safemanip/core/conformance.hpp"
 #include "safemanip/core/random.hpp"
@@ -635,5 +636,41 @@ TEST(Demonstrator, ModelsPassTheConformanceSuite) {
     EXPECT_TRUE(report.ok()) << m->name() << " (seed " << options.seed << "):\n"
                              << report.summary();
     EXPECT_GT(report.checks, 0);
+  }
+}
+
+TEST(Demonstrator, BubbleRadiiEqualTheJointByJointDefinition) {
+  // RobotModel::bubbleRadii visits every shape once for all joints; the reference measures every
+  // shape again for every joint (Shape::maxDistanceFromAxis). Same maxima, to the last bit, with
+  // and without a part held at the tcp.
+  const std::uint64_t seed = 31;
+  Rng rng(seed);
+  for (const auto& m : {loadOmniRob(), loadLwr4()}) {
+    SCOPED_TRACE(m->name() + ", seed " + std::to_string(seed));
+    AttachedObjects held;
+    AttachedObject part;
+    part.name = "part";
+    part.link = m->tipLink();
+    part.shape = Shape::box(0.12, 0.08, 0.2);
+    part.link_T_object.translation() = Eigen::Vector3d(0.02, 0.0, 0.1);
+    part.padding = 0.01;
+    held.attach(part);
+    KinematicsData data = m->makeData();
+    Eigen::VectorXd q(m->numJoints()), r(m->numJoints()), expected;
+    for (int trial = 0; trial < 200; ++trial) {
+      for (int j = 0; j < m->numJoints(); ++j) {
+        const double lo = std::max(m->lowerLimits()[j], -3.0), hi = std::min(m->upperLimits()[j], 3.0);
+        q[j] = rng.uniform(lo, hi);
+      }
+      ASSERT_EQ(m->forwardKinematics(q, data), Status::kSuccess);
+      const std::array<const AttachedObjects*, 2> sets = {nullptr, &held};
+      for (const AttachedObjects* att : sets) {
+        ASSERT_EQ(m->bubbleRadii(data, att, r), Status::kSuccess);
+        test::referenceBubbleRadii(*m, data, att, expected);
+        for (int j = 0; j < m->numJoints(); ++j) {
+          EXPECT_EQ(r[j], expected[j]) << "joint " << j << ", trial " << trial;
+        }
+      }
+    }
   }
 }

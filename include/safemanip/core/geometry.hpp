@@ -55,6 +55,40 @@ struct Shape {
   /// end sphere); an upper bound for cylinders (end disc centre distance + radius).
   double maxDistanceFromAxis(const Eigen::Isometry3d& world_T_shape, const Eigen::Vector3d& point,
                              const Eigen::Vector3d& axis) const;
+
+  /// Calls f(x, r) with world points x and radii r such that the largest distance of the shape
+  /// (placed at `world_T_shape`) from any line is the largest distance of an x from it plus its r
+  /// (what maxDistanceFromAxis evaluates): a sphere's centre and radius, a capsule's or cylinder's
+  /// end centres and radius, a box's corners and a mesh's vertices with radius 0. One pass over
+  /// the points serves several axes at once.
+  template <class F>
+  void forEachAxisDistancePoint(const Eigen::Isometry3d& world_T_shape, F&& f) const {
+    switch (type) {
+      case ShapeType::kSphere:
+        f(world_T_shape.translation(), radius);
+        return;
+      case ShapeType::kCapsule:
+      case ShapeType::kCylinder: {
+        const Eigen::Vector3d h = 0.5 * length * world_T_shape.linear().col(2);
+        f(Eigen::Vector3d(world_T_shape.translation() + h), radius);
+        f(Eigen::Vector3d(world_T_shape.translation() - h), radius);
+        return;
+      }
+      case ShapeType::kBox:
+        for (int i = 0; i < 8; ++i) {
+          const Eigen::Vector3d corner(((i & 1) ? 0.5 : -0.5) * box_size.x(),
+                                       ((i & 2) ? 0.5 : -0.5) * box_size.y(),
+                                       ((i & 4) ? 0.5 : -0.5) * box_size.z());
+          f(Eigen::Vector3d(world_T_shape * corner), 0.0);
+        }
+        return;
+      case ShapeType::kMesh:
+        if (mesh) {
+          for (const Eigen::Vector3d& v : mesh->vertices) f(Eigen::Vector3d(world_T_shape * v), 0.0);
+        }
+        return;
+    }
+  }
 };
 
 /// A shape placed in a link (or object) frame.
