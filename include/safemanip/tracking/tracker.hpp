@@ -90,10 +90,12 @@ struct TrackerOptions {
   double unmatched_cost = std::numeric_limits<double>::infinity();
 
   // ---- Kalman filter ------------------------------------------------------------------------
-  /// The motion model of the tracks (see MotionModel). The IMM is opt-in: in the evaluation
-  /// (20 seeds per scene, docs/tracking.md) it lowers MOTP and raises the moving / static F1, but
-  /// it doubles the ID switches at crossings (42 against 19) and in the crowded scene (74
-  /// against about 50), so the constant-velocity filter stays the default.
+  /// The motion model of the tracks (see MotionModel). The IMM is opt-in: in the evaluation on
+  /// the accelerating people (5 seeds per scene, docs/tracking.md, "Moving / static") it raises
+  /// the moving / static F1 over the old 5 % test, but its velocity RMSE is higher in every
+  /// scene, its containment at 0.5 s is 0.88 to 0.93, and it has more ID switches than the
+  /// baseline in crowded (27 against 20) and crossings (8 against 6), so the constant-velocity
+  /// filter stays the default.
   MotionModel motion_model = MotionModel::kConstantVelocity;
   /// White-acceleration noise density q [m^2/s^3] of MotionModel::kConstantVelocity: the
   /// velocity's random walk grows by sqrt(q t). Larger follows turns and stops faster, smaller
