@@ -458,18 +458,24 @@ PredictionBound predictionBound(const std::vector<PredictionPair>& pairs, double
                                      return pairFootprint(p.body_radius + x, p.semi_axes,
                                                           p.orientation);
                                    }));
-  ShapeBound best;
-  best.median_area_ratio = kInf;
-  for (double aspect : {0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0}) {
-    ShapeBound v = evaluateShape(
-        "r_body + velocity ellipse", pairs, share,
-        [&](const PredictionPair& p, double x) {
-          return pairFootprint(p.body_radius, Eigen::Vector2d(aspect * x, x), velocityAngle(p));
-        },
-        aspect);
-    if (v.median_area_ratio < best.median_area_ratio) best = v;
-  }
-  b.shapes.push_back(best);
+  // The best of velocity-aligned ellipses (semi-axes aspect x along, x across) about a disc.
+  const auto best_velocity_ellipse = [&](const char* name, const std::vector<PredictionPair>& ps,
+                                         double PredictionPair::*radius) {
+    ShapeBound best;
+    best.median_area_ratio = kInf;
+    for (double aspect : {0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0}) {
+      ShapeBound v = evaluateShape(
+          name, ps, share,
+          [&](const PredictionPair& p, double x) {
+            return pairFootprint(p.*radius, Eigen::Vector2d(aspect * x, x), velocityAngle(p));
+          },
+          aspect);
+      if (v.median_area_ratio < best.median_area_ratio) best = v;
+    }
+    return best;
+  };
+  b.shapes.push_back(
+      best_velocity_ellipse("r_body + velocity ellipse", pairs, &PredictionPair::body_radius));
 
   // The constant-velocity oracle: its error in place of the tracker's, the true radius, the
   // velocity direction of the track (the truth's would be the same within the gate).
@@ -485,18 +491,8 @@ PredictionBound predictionBound(const std::vector<PredictionPair>& pairs, double
                                    [&](const PredictionPair& p, double x) {
                                      return pairFootprint(p.true_radius + x, none, 0.0);
                                    }));
-  ShapeBound best_oracle;
-  best_oracle.median_area_ratio = kInf;
-  for (double aspect : {0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0}) {
-    ShapeBound v = evaluateShape(
-        "CV oracle: r_true + velocity ellipse", oracle, share,
-        [&](const PredictionPair& p, double x) {
-          return pairFootprint(p.true_radius, Eigen::Vector2d(aspect * x, x), velocityAngle(p));
-        },
-        aspect);
-    if (v.median_area_ratio < best_oracle.median_area_ratio) best_oracle = v;
-  }
-  b.shapes.push_back(best_oracle);
+  b.shapes.push_back(best_velocity_ellipse("CV oracle: r_true + velocity ellipse", oracle,
+                                           &PredictionPair::true_radius));
   return b;
 }
 

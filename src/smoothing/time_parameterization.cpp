@@ -846,17 +846,12 @@ Trajectory blendedTrajectory(const SmoothingContext& context, const Path& path,
   return tr;
 }
 
-}  // namespace
-
-Status timeBlended(const SmoothingContext& context, const Path& path,
-                   const TimeParameterizationOptions& options, Trajectory& out,
-                   TimeParameterizationReport* report) {
-  const auto start = Clock::now();
-  TimeParameterizationReport local;
-  TimeParameterizationReport& rep = report != nullptr ? *report : local;
-  rep = TimeParameterizationReport{};
-  const RobotModel& model = context.model;
-  if (checkPathForm(model, path) != Status::kSuccess || !optionsValid(options)) {
+// The checks both path timings start with: the path's form, the options and (if asked) every
+// segment; the report's status says what failed.
+Status checkTimingInput(const SmoothingContext& context, const Path& path,
+                        const TimeParameterizationOptions& options,
+                        TimeParameterizationReport& rep) {
+  if (checkPathForm(context.model, path) != Status::kSuccess || !optionsValid(options)) {
     rep.status = Status::kInvalidInput;
     return rep.status;
   }
@@ -868,6 +863,22 @@ Status timeBlended(const SmoothingContext& context, const Path& path,
       rep.status = s;
       return s;
     }
+  }
+  return Status::kSuccess;
+}
+
+}  // namespace
+
+Status timeBlended(const SmoothingContext& context, const Path& path,
+                   const TimeParameterizationOptions& options, Trajectory& out,
+                   TimeParameterizationReport* report) {
+  const auto start = Clock::now();
+  TimeParameterizationReport local;
+  TimeParameterizationReport& rep = report != nullptr ? *report : local;
+  rep = TimeParameterizationReport{};
+  const RobotModel& model = context.model;
+  if (const Status s = checkTimingInput(context, path, options, rep); s != Status::kSuccess) {
+    return s;
   }
   Trajectory tr = blendedTrajectory(context, path, options, rep);
   const double sync = synchronizedDuration(model, path, options);
@@ -894,18 +905,8 @@ Status timeInterleaved(const SmoothingContext& context, const Path& path,
   TimeParameterizationReport& rep = report != nullptr ? *report : local;
   rep = TimeParameterizationReport{};
   const RobotModel& model = context.model;
-  if (checkPathForm(model, path) != Status::kSuccess || !optionsValid(options)) {
-    rep.status = Status::kInvalidInput;
-    return rep.status;
-  }
-  if (options.verify_input) {
-    SmoothingReport sr;
-    const Status s = verifyPath(context, path, &sr);
-    rep.motion_checks += sr.motion_checks;
-    if (s != Status::kSuccess) {
-      rep.status = s;
-      return s;
-    }
+  if (const Status s = checkTimingInput(context, path, options, rep); s != Status::kSuccess) {
+    return s;
   }
   // The paper's shift of joint motion into adjacent segments (certified straight segments),
   // then the interleaving on the shifted path.
