@@ -358,12 +358,12 @@ int main(int argc, char** argv) {
     const ob::SpaceInformationPtr si =
         bench::makeSpaceInformation(map, *p.validator, bench::OmplMotionCheck::kCertified, &counters);
     SmoothingContext ctx{m, *p.validator, nullptr};
-    // The same pipeline keeping --margin (5 mm by default) in its new segments, which leaves the
-    // interleaved timing (checked at the scene's 0 margin) room to cut corners. The validator's
-    // one clearance also applies between robot parts, so above the LWR4's 8 mm wrist-palm gap no
-    // new segment is certified.
+    // The same pipeline keeping --margin (5 mm by default) from the obstacles in its new
+    // segments, which leaves the interleaved timing (checked at the scene's 0 margin) room to cut
+    // corners. Between robot parts it keeps 0 (self_clearance): the LWR4's wrist-palm gap is 8 mm.
     MotionValidatorOptions margin_options;
     margin_options.clearance = margin;
+    margin_options.self_clearance = 0.0;
     MotionValidator margin_validator(m, p.world, AllowedCollisionMatrix(m), margin_options);
     SmoothingContext margin_ctx{m, margin_validator, nullptr};
     // The interleaving with no obstacle and no self-collision check: the most any verification

@@ -22,13 +22,19 @@ double growthFactor(double B) {
 
 MotionValidator::MotionValidator(const RobotModel& model, const CollisionWorld& world,
                                  AllowedCollisionMatrix acm, const MotionValidatorOptions& options)
-    : model_(model), world_(world), acm_(std::move(acm)), options_(options) {
+    : model_(model), world_(world), acm_(std::move(acm)), options_(options),
+      self_margin_(options.self_clearance.value_or(options.clearance)) {
   SAFEMANIP_CHECK(acm_.numLinks() == model.numLinks(), InvalidArgumentError,
                   "MotionValidator: the allowed-collision matrix has ", acm_.numLinks(),
                   " links, model '", model.name(), "' has ", model.numLinks());
   SAFEMANIP_CHECK(std::isfinite(options.clearance) && options.clearance >= 0.0,
                   InvalidArgumentError, "MotionValidator: clearance must be finite and >= 0, got ",
                   options.clearance);
+  SAFEMANIP_CHECK(!options.self_clearance ||
+                      (std::isfinite(*options.self_clearance) && *options.self_clearance >= 0.0),
+                  InvalidArgumentError,
+                  "MotionValidator: self_clearance must be finite and >= 0, got ",
+                  options.self_clearance.value_or(0.0));
   SAFEMANIP_CHECK(options.max_depth >= 1 && options.max_depth <= 60, InvalidArgumentError,
                   "MotionValidator: max_depth must be in [1, 60], got ", options.max_depth);
   SAFEMANIP_CHECK(options.max_evaluations >= 2, InvalidArgumentError,
@@ -146,12 +152,12 @@ Status MotionValidator::evaluate(Node& n, const AttachedObjects& attached, doubl
   if (options_.check_self) {
     if (use_pair_caps_) {
       for (std::size_t p = 0; p < pair_caps_.size(); ++p) {
-        pair_caps_[p] = margin + factor * pair_need_[p] + 1e-3;
+        pair_caps_[p] = self_margin_ + factor * pair_need_[p] + 1e-3;
       }
     }
     // Until the pairs are known (the first evaluation), one cap for all: a pair moves apart at
     // most as fast as its two shapes together.
-    const double cap_self = margin + 2.1 * need_env_ + 1e-3;
+    const double cap_self = self_margin_ + 2.1 * need_env_ + 1e-3;
     const Status st = use_pair_caps_ ? world_.computeSelfPairDistances(model_, kin_, &attached, acm_,
                                                                       pair_caps_, pairs_, scratch_)
                                      : world_.computeSelfPairDistances(model_, kin_, &attached, acm_,
@@ -173,7 +179,7 @@ Status MotionValidator::evaluate(Node& n, const AttachedObjects& attached, doubl
       pair_link_b_[p] = pairs_[p].link_b;
       const double d = pairs_[p].distance;  // exact, or a lower bound beyond the cap
       result.min_clearance = std::min(result.min_clearance, d);
-      n.self[p] = d - margin;
+      n.self[p] = d - self_margin_;
       if (!(n.self[p] > 0.0)) n.invalid = true;
     }
   } else {
@@ -469,7 +475,7 @@ Status MotionValidator::checkState(const Eigen::Ref<const Eigen::VectorXd>& q,
   }
   result.valid = (!options_.check_limits || result.within_limits) &&
                  result.environment_clearance > options_.clearance &&
-                 result.self_clearance > options_.clearance;
+                 result.self_clearance > self_margin_;
   return Status::kSuccess;
 }
 

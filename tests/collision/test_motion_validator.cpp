@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "collision/collision_test_util.hpp"
 #include "common/test_helpers.hpp"
@@ -324,6 +325,51 @@ TEST(MotionValidator, DemonstratorsAreFreeOfSelfCollisionAtNeutralWithTheDefault
     // or the wrist sphere and the palm (0.088 - 0.08 = 8 mm), whichever is smaller.
     EXPECT_NEAR(s.self_clearance, 0.008, 1e-9);
   }
+}
+
+TEST(MotionValidator, SelfClearanceApartFromTheObstacleClearance) {
+  // The LWR4 at neutral keeps 8 mm between the wrist sphere and the palm (test above). A 15 mm
+  // clearance refuses it when it also holds between robot parts, and accepts it (the box being
+  // 0.2 m away) when the self pairs keep their own 0 or 5 mm; 10 mm for the self pairs refuses it
+  // again. The certified motion check follows the same two margins.
+  const auto model = UrdfRobotModel::fromFile(resourcePath("robots/lwr4.urdf"), UrdfOptions());
+  CollisionWorld world;
+  const VectorXd q0 = model->neutralConfiguration();
+  KinematicsData data = model->makeData();
+  ASSERT_EQ(model->forwardKinematics(q0, data), Status::kSuccess);
+  // A box whose near face is 0.2 m beside the arm's tip (every other shape is farther).
+  const Vector3d tip = data.world_T_link[static_cast<std::size_t>(model->tipLink())].translation();
+  world.addObject("box", Shape::box(0.1, 0.1, 0.1), at(tip + Vector3d(0.45, 0.0, 0.0)));
+  auto validator = [&](std::optional<double> self) {
+    MotionValidatorOptions o;
+    o.clearance = 0.015;
+    o.self_clearance = self;
+    return std::make_unique<MotionValidator>(*model, world, AllowedCollisionMatrix(*model), o);
+  };
+  StateCheckResult s;
+  ASSERT_EQ(validator(std::nullopt)->checkState(q0, nullptr, s), Status::kSuccess);
+  EXPECT_NEAR(s.self_clearance, 0.008, 1e-9);
+  EXPECT_GT(s.environment_clearance, 0.1);
+  EXPECT_FALSE(s.valid);
+  ASSERT_EQ(validator(0.0)->checkState(q0, nullptr, s), Status::kSuccess);
+  EXPECT_TRUE(s.valid);
+  ASSERT_EQ(validator(0.005)->checkState(q0, nullptr, s), Status::kSuccess);
+  EXPECT_TRUE(s.valid);
+  ASSERT_EQ(validator(0.010)->checkState(q0, nullptr, s), Status::kSuccess);
+  EXPECT_FALSE(s.valid);
+  // A small motion of the first joint keeps the wrist-palm gap (it turns the whole arm).
+  VectorXd q1 = q0;
+  q1[0] += 0.1;
+  MotionCheckResult r;
+  ASSERT_EQ(validator(0.0)->checkMotion(q0, q1, nullptr, r), Status::kSuccess);
+  EXPECT_TRUE(r.valid);
+  ASSERT_EQ(validator(std::nullopt)->checkMotion(q0, q1, nullptr, r), Status::kSuccess);
+  EXPECT_FALSE(r.valid);
+  EXPECT_EQ(r.invalid_at, 0.0);  // both ends are refused; the start is reported
+  MotionValidatorOptions bad;
+  bad.self_clearance = -0.001;
+  EXPECT_THROW_WITH(MotionValidator(*model, world, AllowedCollisionMatrix(*model), bad),
+                    InvalidArgumentError, "self_clearance");
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "safemanip/collision/allowed_collision_matrix.hpp"
@@ -35,8 +36,13 @@ namespace safemanip {
 /// Options of the motion validator.
 struct MotionValidatorOptions {
   /// Required clearance: a configuration is valid only if every padded robot shape is farther
-  /// than this from every obstacle (and from the robot shapes it may not touch) [m].
+  /// than this from every obstacle (and, unless `self_clearance` is set, from the robot shapes
+  /// it may not touch) [m].
   double clearance = 0.0;
+  /// Required clearance between robot shapes that may not touch (the self pairs, attached objects
+  /// included) [m]; unset: `clearance`. A planner or smoother that wants room from obstacles only
+  /// sets `clearance` and leaves this at the robot's own (smaller) gaps, e.g. 0.
+  std::optional<double> self_clearance;
   /// Check self-collision (with the validator's AllowedCollisionMatrix).
   bool check_self = true;
   /// Configurations outside the joint limits are invalid.
@@ -132,6 +138,7 @@ class MotionValidator {
   const CollisionWorld& world_;
   AllowedCollisionMatrix acm_;
   MotionValidatorOptions options_;
+  double self_margin_ = 0.0;  // options_.self_clearance, or options_.clearance when unset
 
   std::vector<std::uint8_t> joint_kind_;  // 0 rotational, 1 planar-base prismatic, 2 prismatic
   std::vector<int> lca_;                  // deepest common ancestor link of every link pair
