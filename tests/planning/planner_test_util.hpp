@@ -107,4 +107,17 @@ inline void endError(const RobotModel& model, const PlanningResult& result, cons
   angle = Eigen::AngleAxisd(end.linear().transpose() * goal.world_T_goal.linear()).angle();
 }
 
+/// A returned path that reaches a Cartesian goal: valid (expectValidPath), and its end frame
+/// within the goal's position and orientation tolerances.
+inline void expectReachesGoal(const RobotModel& model, const CollisionWorld& world,
+                              const Eigen::VectorXd& start, const CartesianGoal& goal,
+                              const PlanningResult& result) {
+  expectValidPath(model, world, start, result);
+  if (result.path.empty()) return;
+  double p = 0.0, a = 0.0;
+  endError(model, result, goal, p, a);
+  EXPECT_LE(p, goal.position_tolerance);
+  EXPECT_LE(a, goal.orientation_tolerance);
+}
+
 }  // namespace safemanip::test

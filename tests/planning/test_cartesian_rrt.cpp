@@ -77,11 +77,7 @@ struct CartesianWallProblem : ::testing::Test {
 
   void expectSolved(const PlanningResult& result) {
     ASSERT_EQ(result.status, Status::kSuccess) << toString(result.status);
-    test::expectValidPath(*model, scene.world, scene.start, result);
-    double p = 0.0, a = 0.0;
-    test::endError(*model, result, goal, p, a);
-    EXPECT_LE(p, goal.position_tolerance);
-    EXPECT_LE(a, goal.orientation_tolerance);
+    test::expectReachesGoal(*model, scene.world, scene.start, goal, result);
     EXPECT_NEAR(result.goal_distance, CartesianMetric{}.distance(test::tipPose(*model, result.path.waypoints.back()),
                                                                  goal.world_T_goal),
                 1e-12);
@@ -256,11 +252,7 @@ TEST(CartesianRrt, EmptyWorldGoalNearTheStartIsReachedByAnApproach) {
   ASSERT_EQ(planner.plan(start, goal, TerminationCondition::after(2.0), result), Status::kSuccess);
   EXPECT_EQ(result.stats.approach_attempts, 1);
   EXPECT_EQ(result.stats.approach_successes, 1);
-  test::expectValidPath(*model, world, start, result);
-  double p = 0.0, a = 0.0;
-  test::endError(*model, result, goal, p, a);
-  EXPECT_LE(p, goal.position_tolerance);
-  EXPECT_LE(a, goal.orientation_tolerance);
+  test::expectReachesGoal(*model, world, start, goal, result);
   // Every approach vertex's hand lies near the straight Cartesian line (0.1 m long, steps of
   // 0.05 m): within the coarse step tolerance of it.
   const Eigen::Vector3d p0 = test::tipPose(*model, start).translation();
@@ -303,11 +295,7 @@ TEST(CartesianRrt, LazyApproachChecksCertifyTheChainInFewerSegments) {
     EXPECT_EQ(result.stats.approach_successes, 1);
     EXPECT_EQ(result.stats.motion_checks, lazy ? 1 : steps);
     EXPECT_EQ(result.path.size(), lazy ? 2u : static_cast<std::size_t>(steps + 1));
-    test::expectValidPath(*model, world, start, result);
-    double p = 0.0, a = 0.0;
-    test::endError(*model, result, goal, p, a);
-    EXPECT_LE(p, goal.position_tolerance);
-    EXPECT_LE(a, goal.orientation_tolerance);
+    test::expectReachesGoal(*model, world, start, goal, result);
   }
 }
 
@@ -369,11 +357,7 @@ TEST(CartesianRrt, MobileManipulatorReachesOverAWorkbenchWithoutDrivingUnderIt) 
       PlanningResult result;
       ASSERT_EQ(planner.plan(start, goal, TerminationCondition::after(5.0), result), Status::kSuccess)
           << toString(result.status);
-      test::expectValidPath(*model, world, start, result);
-      double p = 0.0, a = 0.0;
-      test::endError(*model, result, goal, p, a);
-      EXPECT_LE(p, goal.position_tolerance);
-      EXPECT_LE(a, goal.orientation_tolerance);
+      test::expectReachesGoal(*model, world, start, goal, result);
       // In front of the bench: the platform centre stays out of the top's footprint.
       EXPECT_GT(result.path.waypoints.back()[0], -2.2);
       if (weighted) {
@@ -516,11 +500,7 @@ TEST(CartesianRrt, MobileManipulatorDrivesToAGoalBeyondTheArmsReach) {
   PlanningResult result;
   ASSERT_EQ(planner.plan(start, goal, TerminationCondition::after(4.0), result), Status::kSuccess)
       << toString(result.status);
-  test::expectValidPath(*model, world, start, result);
-  double p = 0.0, a = 0.0;
-  test::endError(*model, result, goal, p, a);
-  EXPECT_LE(p, goal.position_tolerance);
-  EXPECT_LE(a, goal.orientation_tolerance);
+  test::expectReachesGoal(*model, world, start, goal, result);
   for (const auto& q : result.path.waypoints) EXPECT_LT(std::abs(q[2]), M_PI + 1e-12);
   std::printf("omnirob: %zu waypoints, length %.3f, %d vertices, %.3f s\n", result.path.size(), result.length,
               result.stats.vertices, result.stats.seconds);

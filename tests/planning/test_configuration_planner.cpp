@@ -97,11 +97,7 @@ TEST_F(ConfigurationWallProblem, TwoStageFromRandomSeedsAndFromTheStart) {
     PlanningResult r;
     ASSERT_EQ(planner.plan(scene.start, goal, TerminationCondition::after(3.0), r), Status::kSuccess)
         << toString(r.status);
-    test::expectValidPath(*model, scene.world, scene.start, r);
-    double p = 0.0, a = 0.0;
-    test::endError(*model, r, goal, p, a);
-    EXPECT_LE(p, goal.position_tolerance);
-    EXPECT_LE(a, goal.orientation_tolerance);
+    test::expectReachesGoal(*model, scene.world, scene.start, goal, r);
     EXPECT_GE(r.stats.ik_solves, 1);
     EXPECT_GT(r.stats.ik_seconds, 0.0);
     EXPECT_LE(r.stats.ik_seconds, r.stats.time_to_first_solution);
