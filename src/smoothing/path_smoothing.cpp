@@ -79,6 +79,20 @@ void endStep(const SmoothingContext& context, const Path& path, Clock::time_poin
   report.seconds = secondsSince(start);
 }
 
+// Runs one step: verifies its input (StepOptions::verify_input), hands the body a checker that
+// counts into the report, and fills in the report's length and time however the body ends.
+template <class Body>
+SmoothingReport runStep(const SmoothingContext& context, Path& path, const StepOptions& options,
+                        Body&& body) {
+  const auto start = Clock::now();
+  SmoothingReport report;
+  if (!beginStep(context, path, options, report)) return report;
+  SegmentChecker checker(context, report);
+  body(checker, report);
+  endStep(context, path, start, report);
+  return report;
+}
+
 // Point at arc length s along the path: segment index and interpolated configuration.
 void pointAt(const RobotModel& model, const Path& path, const std::vector<double>& cumulative,
              double s, int& segment, Eigen::VectorXd& q) {
@@ -86,11 +100,10 @@ void pointAt(const RobotModel& model, const Path& path, const std::vector<double
   auto it = std::upper_bound(cumulative.begin(), cumulative.end(), s);
   int i = static_cast<int>(it - cumulative.begin()) - 1;
   i = std::clamp(i, 0, n - 2);
-  const double len = cumulative[static_cast<std::size_t>(i + 1)] -
-                     cumulative[static_cast<std::size_t>(i)];
-  const double t = len > 0.0 ? std::clamp((s - cumulative[static_cast<std::size_t>(i)]) / len,
-                                          0.0, 1.0)
-                             : 0.0;
+  const double len =
+      cumulative[static_cast<std::size_t>(i + 1)] - cumulative[static_cast<std::size_t>(i)];
+  const double t =
+      len > 0.0 ? std::clamp((s - cumulative[static_cast<std::size_t>(i)]) / len, 0.0, 1.0) : 0.0;
   segment = i;
   q.resize(model.numJoints());
   model.interpolate(path.waypoints[static_cast<std::size_t>(i)],
@@ -155,153 +168,140 @@ Status verifyPath(const SmoothingContext& context, const Path& path, SmoothingRe
 SmoothingReport removeVertices(const SmoothingContext& context, Path& path,
                                const VertexRemovalOptions& options,
                                const TerminationCondition& termination) {
-  const auto start = Clock::now();
-  SmoothingReport report;
-  if (!beginStep(context, path, options, report)) return report;
-  SegmentChecker checker(context, report);
-  auto& w = path.waypoints;
-  for (int pass = 0; pass < options.max_passes; ++pass) {
-    bool changed = false;
-    std::size_t i = 1;
-    while (i + 1 < w.size()) {
-      if (const Status t = termination.check(); t != Status::kSuccess) {
-        report.status = t;
-        endStep(context, path, start, report);
-        return report;
+  return runStep(context, path, options, [&](SegmentChecker& checker, SmoothingReport& report) {
+    auto& w = path.waypoints;
+    for (int pass = 0; pass < options.max_passes; ++pass) {
+      bool changed = false;
+      std::size_t i = 1;
+      while (i + 1 < w.size()) {
+        if (const Status t = termination.check(); t != Status::kSuccess) {
+          report.status = t;
+          return;
+        }
+        if (checker.valid(w[i - 1], w[i + 1])) {
+          w.erase(w.begin() + static_cast<std::ptrdiff_t>(i));
+          ++report.vertices_removed;
+          changed = true;
+        } else {
+          ++i;
+        }
       }
-      if (checker.valid(w[i - 1], w[i + 1])) {
-        w.erase(w.begin() + static_cast<std::ptrdiff_t>(i));
-        ++report.vertices_removed;
-        changed = true;
-      } else {
-        ++i;
-      }
+      if (!changed) break;
     }
-    if (!changed) break;
-  }
-  endStep(context, path, start, report);
-  return report;
+  });
 }
 
 SmoothingReport removeIntervals(const SmoothingContext& context, Path& path,
                                 const IntervalRemovalOptions& options,
                                 const TerminationCondition& termination) {
-  const auto start = Clock::now();
-  SmoothingReport report;
-  if (!beginStep(context, path, options, report)) return report;
-  SegmentChecker checker(context, report);
-  auto& w = path.waypoints;
-  std::size_t i = 0;
-  while (i + 2 < w.size()) {
-    if (const Status t = termination.check(); t != Status::kSuccess) {
-      report.status = t;
-      break;
-    }
-    // Largest k in [1, hi] with w[i] -> w[i + k] certified, found by bisection: lo is known
-    // valid (an existing segment), hi + 1 .. known invalid or beyond the end.
-    std::size_t lo = 1, hi = w.size() - 1 - i;
-    if (checker.valid(w[i], w[i + hi])) {
-      lo = hi;
-    } else {
-      while (hi - lo > 1) {
-        const std::size_t mid = lo + (hi - lo) / 2;
-        if (checker.valid(w[i], w[i + mid])) {
-          lo = mid;
-        } else {
-          hi = mid;
+  return runStep(context, path, options, [&](SegmentChecker& checker, SmoothingReport& report) {
+    auto& w = path.waypoints;
+    std::size_t i = 0;
+    while (i + 2 < w.size()) {
+      if (const Status t = termination.check(); t != Status::kSuccess) {
+        report.status = t;
+        break;
+      }
+      // Largest k in [1, hi] with w[i] -> w[i + k] certified, found by bisection: lo is known
+      // valid (an existing segment), hi + 1 .. known invalid or beyond the end.
+      std::size_t lo = 1, hi = w.size() - 1 - i;
+      if (checker.valid(w[i], w[i + hi])) {
+        lo = hi;
+      } else {
+        while (hi - lo > 1) {
+          const std::size_t mid = lo + (hi - lo) / 2;
+          if (checker.valid(w[i], w[i + mid])) {
+            lo = mid;
+          } else {
+            hi = mid;
+          }
         }
       }
+      if (lo > 1) {
+        w.erase(w.begin() + static_cast<std::ptrdiff_t>(i + 1),
+                w.begin() + static_cast<std::ptrdiff_t>(i + lo));
+        report.vertices_removed += static_cast<int>(lo - 1);
+      }
+      ++i;
     }
-    if (lo > 1) {
-      w.erase(w.begin() + static_cast<std::ptrdiff_t>(i + 1),
-              w.begin() + static_cast<std::ptrdiff_t>(i + lo));
-      report.vertices_removed += static_cast<int>(lo - 1);
-    }
-    ++i;
-  }
-  endStep(context, path, start, report);
-  return report;
+  });
 }
 
 SmoothingReport randomShortcuts(const SmoothingContext& context, Path& path,
                                 const RandomShortcutOptions& options,
                                 const TerminationCondition& termination) {
-  const auto start = Clock::now();
-  SmoothingReport report;
-  if (!beginStep(context, path, options, report)) return report;
-  SegmentChecker checker(context, report);
-  const RobotModel& model = context.model;
-  auto& w = path.waypoints;
-  Rng rng(options.seed);
-  std::vector<double> cumulative;
-  Eigen::VectorXd qa, qb;
-  int failures = 0;
-  for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
-    if (failures >= options.max_consecutive_failures) break;
-    if (const Status t = termination.check(); t != Status::kSuccess) {
-      report.status = t;
-      break;
-    }
-    const std::size_t n = w.size();
-    if (!options.inside_segments) {
-      if (n < 3) break;
-      std::size_t i = static_cast<std::size_t>(rng.index(n));
-      std::size_t k = static_cast<std::size_t>(rng.index(n));
-      if (i > k) std::swap(i, k);
-      if (k < i + 2) {
+  return runStep(context, path, options, [&](SegmentChecker& checker, SmoothingReport& report) {
+    const RobotModel& model = context.model;
+    auto& w = path.waypoints;
+    Rng rng(options.seed);
+    std::vector<double> cumulative;
+    Eigen::VectorXd qa, qb;
+    int failures = 0;
+    for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
+      if (failures >= options.max_consecutive_failures) break;
+      if (const Status t = termination.check(); t != Status::kSuccess) {
+        report.status = t;
+        break;
+      }
+      const std::size_t n = w.size();
+      if (!options.inside_segments) {
+        if (n < 3) break;
+        std::size_t i = static_cast<std::size_t>(rng.index(n));
+        std::size_t k = static_cast<std::size_t>(rng.index(n));
+        if (i > k) std::swap(i, k);
+        if (k < i + 2) {
+          ++failures;
+          continue;
+        }
+        double old_len = 0.0;
+        for (std::size_t m = i; m < k; ++m) old_len += model.distance(w[m], w[m + 1]);
+        if (old_len - model.distance(w[i], w[k]) < options.min_gain || !checker.valid(w[i], w[k])) {
+          ++failures;
+          continue;
+        }
+        w.erase(w.begin() + static_cast<std::ptrdiff_t>(i + 1),
+                w.begin() + static_cast<std::ptrdiff_t>(k));
+        report.vertices_removed += static_cast<int>(k - i - 1);
+        failures = 0;
+        continue;
+      }
+      // Points inside segments, drawn by arc length.
+      cumulative.assign(n, 0.0);
+      for (std::size_t m = 1; m < n; ++m) {
+        cumulative[m] = cumulative[m - 1] + model.distance(w[m - 1], w[m]);
+      }
+      const double total = cumulative.back();
+      if (!(total > 0.0)) break;
+      double sa = rng.uniform(0.0, total), sb = rng.uniform(0.0, total);
+      if (sa > sb) std::swap(sa, sb);
+      int ia = 0, ib = 0;
+      pointAt(model, path, cumulative, sa, ia, qa);
+      pointAt(model, path, cumulative, sb, ib, qb);
+      if (ia == ib) {
         ++failures;
         continue;
       }
-      double old_len = 0.0;
-      for (std::size_t m = i; m < k; ++m) old_len += model.distance(w[m], w[m + 1]);
-      if (old_len - model.distance(w[i], w[k]) < options.min_gain || !checker.valid(w[i], w[k])) {
+      const double old_len = sb - sa;
+      if (old_len - model.distance(qa, qb) < options.min_gain || !checker.valid(qa, qb)) {
         ++failures;
         continue;
       }
-      w.erase(w.begin() + static_cast<std::ptrdiff_t>(i + 1),
-              w.begin() + static_cast<std::ptrdiff_t>(k));
-      report.vertices_removed += static_cast<int>(k - i - 1);
+      // Replace w[ia + 1 .. ib] by qa, qb (drop a point that coincides with a vertex).
+      std::vector<Eigen::VectorXd> inserted;
+      if (model.distance(qa, w[static_cast<std::size_t>(ia)]) > 1e-12) inserted.push_back(qa);
+      if (model.distance(qb, w[static_cast<std::size_t>(ib + 1)]) > 1e-12) inserted.push_back(qb);
+      const int removed = ib - ia;
+      w.erase(w.begin() + ia + 1, w.begin() + ib + 1);
+      w.insert(w.begin() + ia + 1, inserted.begin(), inserted.end());
+      const int added = static_cast<int>(inserted.size());
+      if (removed >= added) {
+        report.vertices_removed += removed - added;
+      } else {
+        report.vertices_added += added - removed;
+      }
       failures = 0;
-      continue;
     }
-    // Points inside segments, drawn by arc length.
-    cumulative.assign(n, 0.0);
-    for (std::size_t m = 1; m < n; ++m) {
-      cumulative[m] = cumulative[m - 1] + model.distance(w[m - 1], w[m]);
-    }
-    const double total = cumulative.back();
-    if (!(total > 0.0)) break;
-    double sa = rng.uniform(0.0, total), sb = rng.uniform(0.0, total);
-    if (sa > sb) std::swap(sa, sb);
-    int ia = 0, ib = 0;
-    pointAt(model, path, cumulative, sa, ia, qa);
-    pointAt(model, path, cumulative, sb, ib, qb);
-    if (ia == ib) {
-      ++failures;
-      continue;
-    }
-    const double old_len = sb - sa;
-    if (old_len - model.distance(qa, qb) < options.min_gain || !checker.valid(qa, qb)) {
-      ++failures;
-      continue;
-    }
-    // Replace w[ia + 1 .. ib] by qa, qb (drop a point that coincides with a vertex).
-    std::vector<Eigen::VectorXd> inserted;
-    if (model.distance(qa, w[static_cast<std::size_t>(ia)]) > 1e-12) inserted.push_back(qa);
-    if (model.distance(qb, w[static_cast<std::size_t>(ib + 1)]) > 1e-12) inserted.push_back(qb);
-    const int removed = ib - ia;
-    w.erase(w.begin() + ia + 1, w.begin() + ib + 1);
-    w.insert(w.begin() + ia + 1, inserted.begin(), inserted.end());
-    const int added = static_cast<int>(inserted.size());
-    if (removed >= added) {
-      report.vertices_removed += removed - added;
-    } else {
-      report.vertices_added += added - removed;
-    }
-    failures = 0;
-  }
-  endStep(context, path, start, report);
-  return report;
+  });
 }
 
 namespace {
@@ -378,113 +378,99 @@ bool applyPartialShortcut(const RobotModel& model, SegmentChecker& checker, Path
 
 }  // namespace
 
-SmoothingReport shortcutJoint(const SmoothingContext& context, Path& path, int joint,
-                              double s_a, double s_b, const StepOptions& options) {
-  const auto start = Clock::now();
-  SmoothingReport report;
-  if (!beginStep(context, path, options, report)) return report;
-  if (joint < 0 || joint >= context.model.numJoints() || !std::isfinite(s_a) ||
-      !std::isfinite(s_b) || !(s_a < s_b)) {
-    report.status = Status::kInvalidInput;
-    endStep(context, path, start, report);
-    return report;
-  }
-  SegmentChecker checker(context, report);
-  PartialScratch ws;
-  applyPartialShortcut(context.model, checker, path, joint, s_a, s_b, 1e-12, ws, report);
-  endStep(context, path, start, report);
-  return report;
+SmoothingReport shortcutJoint(const SmoothingContext& context, Path& path, int joint, double s_a,
+                              double s_b, const StepOptions& options) {
+  return runStep(context, path, options, [&](SegmentChecker& checker, SmoothingReport& report) {
+    if (joint < 0 || joint >= context.model.numJoints() || !std::isfinite(s_a) ||
+        !std::isfinite(s_b) || !(s_a < s_b)) {
+      report.status = Status::kInvalidInput;
+      return;
+    }
+    PartialScratch ws;
+    applyPartialShortcut(context.model, checker, path, joint, s_a, s_b, 1e-12, ws, report);
+  });
 }
 
 SmoothingReport partialShortcuts(const SmoothingContext& context, Path& path,
                                  const PartialShortcutOptions& options,
                                  const TerminationCondition& termination) {
-  const auto start = Clock::now();
-  SmoothingReport report;
-  if (!beginStep(context, path, options, report)) return report;
-  SegmentChecker checker(context, report);
-  const RobotModel& model = context.model;
-  const int nj = model.numJoints();
-  Rng rng(options.seed);
-  PartialScratch ws;
-  int failures = 0;
-  for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
-    if (failures >= options.max_consecutive_failures) break;
-    if (const Status t = termination.check(); t != Status::kSuccess) {
-      report.status = t;
-      break;
+  return runStep(context, path, options, [&](SegmentChecker& checker, SmoothingReport& report) {
+    const RobotModel& model = context.model;
+    const int nj = model.numJoints();
+    Rng rng(options.seed);
+    PartialScratch ws;
+    int failures = 0;
+    for (int attempt = 0; attempt < options.max_attempts; ++attempt) {
+      if (failures >= options.max_consecutive_failures) break;
+      if (const Status t = termination.check(); t != Status::kSuccess) {
+        report.status = t;
+        break;
+      }
+      if (path.size() < 3) break;
+      const double total = pathLength(model, path);
+      if (!(total > 0.0)) break;
+      double sa = rng.uniform(0.0, total), sb = rng.uniform(0.0, total);
+      const int j = static_cast<int>(rng.index(static_cast<std::uint64_t>(nj)));
+      if (sa > sb) std::swap(sa, sb);
+      if (applyPartialShortcut(model, checker, path, j, sa, sb, options.min_gain, ws, report)) {
+        failures = 0;
+      } else {
+        ++failures;
+      }
     }
-    if (path.size() < 3) break;
-    const double total = pathLength(model, path);
-    if (!(total > 0.0)) break;
-    double sa = rng.uniform(0.0, total), sb = rng.uniform(0.0, total);
-    const int j = static_cast<int>(rng.index(static_cast<std::uint64_t>(nj)));
-    if (sa > sb) std::swap(sa, sb);
-    if (applyPartialShortcut(model, checker, path, j, sa, sb, options.min_gain, ws, report)) {
-      failures = 0;
-    } else {
-      ++failures;
-    }
-  }
-  endStep(context, path, start, report);
-  return report;
+  });
 }
 
 SmoothingReport flattenJointExtrema(const SmoothingContext& context, Path& path,
                                     const JointFlatteningOptions& options,
                                     const TerminationCondition& termination) {
-  const auto start = Clock::now();
-  SmoothingReport report;
-  if (!beginStep(context, path, options, report)) return report;
-  SegmentChecker checker(context, report);
-  const RobotModel& model = context.model;
-  const int nj = model.numJoints();
-  auto& w = path.waypoints;
-  Eigen::VectorXd d_prev(nj), d_next(nj), candidate(nj);
-  std::vector<char> moved(w.size(), 0);
-  for (int pass = 0; pass < options.max_passes; ++pass) {
-    bool changed = false;
-    for (std::size_t i = 1; i + 1 < w.size(); ++i) {
-      for (int j = 0; j < nj; ++j) {
-        if (const Status t = termination.check(); t != Status::kSuccess) {
-          report.status = t;
-          endStep(context, path, start, report);
-          return report;
+  return runStep(context, path, options, [&](SegmentChecker& checker, SmoothingReport& report) {
+    const RobotModel& model = context.model;
+    const int nj = model.numJoints();
+    auto& w = path.waypoints;
+    Eigen::VectorXd d_prev(nj), d_next(nj), candidate(nj);
+    std::vector<char> moved(w.size(), 0);
+    for (int pass = 0; pass < options.max_passes; ++pass) {
+      bool changed = false;
+      for (std::size_t i = 1; i + 1 < w.size(); ++i) {
+        for (int j = 0; j < nj; ++j) {
+          if (const Status t = termination.check(); t != Status::kSuccess) {
+            report.status = t;
+            return;
+          }
+          model.difference(w[i - 1], w[i], d_prev);
+          model.difference(w[i], w[i + 1], d_next);
+          const double a = d_prev[j], b = d_next[j];
+          const bool extremum = (a > options.tolerance && b < -options.tolerance) ||
+                                (a < -options.tolerance && b > options.tolerance);
+          if (!extremum) continue;
+          // Fraction of the vertex between its neighbours, measured in the other joints.
+          double la = 0.0, lb = 0.0;
+          for (int k = 0; k < nj; ++k) {
+            if (k == j) continue;
+            la += d_prev[k] * d_prev[k];
+            lb += d_next[k] * d_next[k];
+          }
+          la = std::sqrt(la);
+          lb = std::sqrt(lb);
+          const double frac = la + lb > 0.0 ? la / (la + lb) : 0.5;
+          // Straight line from the previous value through the total step a + b (0 when the
+          // neighbours agree: the joint is held still).
+          candidate = w[i];
+          candidate[j] = w[i - 1][j] + frac * (a + b);
+          model.normalize(candidate);
+          if (!checker.valid(w[i - 1], candidate) || !checker.valid(candidate, w[i + 1])) continue;
+          w[i] = candidate;
+          if (!moved[i]) {
+            moved[i] = 1;
+            ++report.vertices_moved;
+          }
+          changed = true;
         }
-        model.difference(w[i - 1], w[i], d_prev);
-        model.difference(w[i], w[i + 1], d_next);
-        const double a = d_prev[j], b = d_next[j];
-        const bool extremum = (a > options.tolerance && b < -options.tolerance) ||
-                              (a < -options.tolerance && b > options.tolerance);
-        if (!extremum) continue;
-        // Fraction of the vertex between its neighbours, measured in the other joints.
-        double la = 0.0, lb = 0.0;
-        for (int k = 0; k < nj; ++k) {
-          if (k == j) continue;
-          la += d_prev[k] * d_prev[k];
-          lb += d_next[k] * d_next[k];
-        }
-        la = std::sqrt(la);
-        lb = std::sqrt(lb);
-        const double frac = la + lb > 0.0 ? la / (la + lb) : 0.5;
-        // Straight line from the previous value through the total step a + b (0 when the
-        // neighbours agree: the joint is held still).
-        candidate = w[i];
-        candidate[j] = w[i - 1][j] + frac * (a + b);
-        model.normalize(candidate);
-        if (!checker.valid(w[i - 1], candidate) || !checker.valid(candidate, w[i + 1])) continue;
-        w[i] = candidate;
-        if (!moved[i]) {
-          moved[i] = 1;
-          ++report.vertices_moved;
-        }
-        changed = true;
       }
+      if (!changed) break;
     }
-    if (!changed) break;
-  }
-  endStep(context, path, start, report);
-  return report;
+  });
 }
 
 int countDirectionReversals(const RobotModel& model, const Path& path, double tolerance) noexcept {
@@ -512,47 +498,42 @@ int countDirectionReversals(const RobotModel& model, const Path& path, double to
 SmoothingReport connectSegmentCentres(const SmoothingContext& context, Path& path,
                                       const CentreConnectionOptions& options,
                                       const TerminationCondition& termination) {
-  const auto start = Clock::now();
-  SmoothingReport report;
-  if (!beginStep(context, path, options, report)) return report;
-  SegmentChecker checker(context, report);
-  const RobotModel& model = context.model;
-  auto& w = path.waypoints;
-  Eigen::VectorXd m1(model.numJoints()), m2(model.numJoints());
-  // Corners whose cut was refused are not tried again (the same cut would be checked).
-  std::vector<char> refused(w.size(), 0);
-  for (int pass = 0; pass < options.max_passes; ++pass) {
-    bool changed = false;
-    for (std::size_t i = 1; i + 1 < w.size(); ++i) {
-      if (static_cast<int>(w.size()) >= options.max_vertices) break;
-      if (const Status t = termination.check(); t != Status::kSuccess) {
-        report.status = t;
-        endStep(context, path, start, report);
-        return report;
+  return runStep(context, path, options, [&](SegmentChecker& checker, SmoothingReport& report) {
+    const RobotModel& model = context.model;
+    auto& w = path.waypoints;
+    Eigen::VectorXd m1(model.numJoints()), m2(model.numJoints());
+    // Corners whose cut was refused are not tried again (the same cut would be checked).
+    std::vector<char> refused(w.size(), 0);
+    for (int pass = 0; pass < options.max_passes; ++pass) {
+      bool changed = false;
+      for (std::size_t i = 1; i + 1 < w.size(); ++i) {
+        if (static_cast<int>(w.size()) >= options.max_vertices) break;
+        if (const Status t = termination.check(); t != Status::kSuccess) {
+          report.status = t;
+          return;
+        }
+        if (refused[i]) continue;
+        if (model.distance(w[i - 1], w[i]) < options.min_segment_length ||
+            model.distance(w[i], w[i + 1]) < options.min_segment_length) {
+          continue;
+        }
+        model.interpolate(w[i - 1], w[i], 0.5, m1);
+        model.interpolate(w[i], w[i + 1], 0.5, m2);
+        if (!checker.valid(m1, m2)) {
+          refused[i] = 1;
+          continue;
+        }
+        w[i] = m1;
+        w.insert(w.begin() + static_cast<std::ptrdiff_t>(i + 1), m2);
+        refused.insert(refused.begin() + static_cast<std::ptrdiff_t>(i + 1), 0);
+        refused[i] = 0;
+        ++report.vertices_added;
+        changed = true;
+        ++i;  // the new corner at m2 is handled in the next pass
       }
-      if (refused[i]) continue;
-      if (model.distance(w[i - 1], w[i]) < options.min_segment_length ||
-          model.distance(w[i], w[i + 1]) < options.min_segment_length) {
-        continue;
-      }
-      model.interpolate(w[i - 1], w[i], 0.5, m1);
-      model.interpolate(w[i], w[i + 1], 0.5, m2);
-      if (!checker.valid(m1, m2)) {
-        refused[i] = 1;
-        continue;
-      }
-      w[i] = m1;
-      w.insert(w.begin() + static_cast<std::ptrdiff_t>(i + 1), m2);
-      refused.insert(refused.begin() + static_cast<std::ptrdiff_t>(i + 1), 0);
-      refused[i] = 0;
-      ++report.vertices_added;
-      changed = true;
-      ++i;  // the new corner at m2 is handled in the next pass
+      if (!changed) break;
     }
-    if (!changed) break;
-  }
-  endStep(context, path, start, report);
-  return report;
+  });
 }
 
 SmoothingPipelineOptions SmoothingPipelineOptions::fast() {
@@ -589,8 +570,7 @@ SmoothingReport smoothPath(const SmoothingContext& context, Path& path,
   SegmentCheckCache run_cache;
   const SmoothingContext ctx{context.model, context.validator, context.attached,
                              context.cache != nullptr ? context.cache : &run_cache};
-  const Status verified =
-      options.verify_input ? verifyPath(ctx, path, &report) : Status::kSuccess;
+  const Status verified = options.verify_input ? verifyPath(ctx, path, &report) : Status::kSuccess;
   if (verified != Status::kSuccess) {
     report.status = verified;
     report.seconds = secondsSince(start);
